@@ -1,0 +1,32 @@
+"""The project's own exception types.
+
+Every way in (scene files, mesh files, flags, settings files, the Python API)
+raises :class:`PsraoError` subclasses with a one-line message that names the
+culprit (file, key or flag) and what is wrong. The CLI turns them into exit
+status 2 (bad input) or 3 (device problems) without a traceback.
+"""
+
+from __future__ import annotations
+
+
+class PsraoError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+    exit_code = 2
+
+
+class InputError(PsraoError):
+    """Bad input: a file, a scene key, a flag or a setting."""
+
+    exit_code = 2
+
+
+class DeviceError(PsraoError):
+    """No adapter, a missing feature, a shader or validation error, a lost device."""
+
+    exit_code = 3
+
+
+def culprit(where: str, what: str) -> InputError:
+    """Build an InputError whose message starts with the culprit."""
+    return InputError(f"{where}: {what}")

@@ -1,0 +1,100 @@
+"""What a frame needs: the passes, pipelines and resources for the effects and outputs asked.
+
+The renderer creates and runs exactly what the plan lists: without the effect
+"ao" there is no triangle storage beyond a visibility buffer and no AO pass; a
+debug view adds only what it reads; an export of the AO needs no composite.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import culprit
+from .settings import Settings
+
+OUTPUTS = ("image", "ao", "surface")
+
+# resource -> (format, usage kind)
+TEXTURES = {
+    "depth": "depth32float",
+    "tri_packed": "rgba32uint",
+    "tri_v0": "rgba32float",
+    "tri_v1": "rgba32float",
+    "tri_v2": "rgba32float",
+    "tri_id": "r32uint",
+    "position": "rgba32float",
+    "normal": "rgba32float",
+    "ao": "r32float",
+    "ao_tmp": "r32float",
+    "ao_blurred": "r32float",
+    "color": "rgba8unorm",
+}
+
+
+@dataclass(frozen=True)
+class FramePlan:
+    size: tuple[int, int]
+    storage: str  # effective storage mode
+    primitive_index: bool
+    ao: bool
+    blur: bool
+    shading: bool
+    composite: bool
+    view: str
+    falloff: str
+
+    @property
+    def ao_final(self) -> str:
+        return "ao_blurred" if self.blur else "ao"
+
+    def pass_names(self) -> list[str]:
+        names = ["triangle", "surface"]
+        if self.ao:
+            names.append("ao")
+        if self.blur:
+            names += ["blur_x", "blur_y"]
+        if self.composite:
+            names.append("composite")
+        return names
+
+    def textures(self) -> list[str]:
+        from .passes.triangle import TARGETS
+
+        names = ["depth", *(n for n, _ in TARGETS[self.storage]), "position", "normal"]
+        if self.ao:
+            names.append("ao")
+        if self.blur:
+            names += ["ao_tmp", "ao_blurred"]
+        if self.composite:
+            names.append("color")
+        return names
+
+
+def make_plan(
+    settings: Settings, effects: tuple[str, ...], outputs: tuple[str, ...], primitive_index: bool
+) -> FramePlan:
+    for o in outputs:
+        if o not in OUTPUTS:
+            raise culprit("outputs", f"unknown output {o!r} (known: {', '.join(OUTPUTS)})")
+    image = "image" in outputs
+    view = settings.view
+    if view == "ao" and "ao" not in effects:
+        raise culprit(
+            Settings.flag_of("view"), "view 'ao' needs the effect \"ao\" in the scene's effects"
+        )
+    wants_ao = "ao" in outputs or (image and view in ("final", "ao"))
+    ao = "ao" in effects and wants_ao
+    blur = ao and "blur" in effects and settings.blur
+    # Without AO the triangle storage is only a visibility buffer (4 bytes/pixel).
+    storage = settings.storage if "ao" in effects else "triangle-id"
+    return FramePlan(
+        size=(settings.width, settings.height),
+        storage=storage,
+        primitive_index=primitive_index,
+        ao=ao,
+        blur=blur,
+        shading="shading" in effects,
+        composite=image,
+        view=view,
+        falloff=settings.falloff,
+    )

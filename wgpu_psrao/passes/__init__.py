@@ -1,0 +1,32 @@
+"""The passes of a frame, each over named resources held by the renderer.
+
+| pass      | kind    | reads                                   | writes                  |
+|-----------|---------|-----------------------------------------|-------------------------|
+| triangle  | raster  | frame, positions, indices               | triangle storage, depth |
+| surface   | compute | frame, triangle storage (+ mesh)        | position, normal        |
+| ao        | compute | frame, position, normal, triangle stor. | ao                      |
+| blur_x/y  | compute | frame, normal, ao / ao_tmp              | ao_tmp / ao_blurred     |
+| composite | compute | frame, what its view reads              | color                   |
+
+Triangle storage per mode: packed -> tri_packed (rgba32uint); float -> tri_v0..2
+(rgba32float) + tri_id (r32uint); triangle-id -> tri_id (r32uint) and the mesh
+buffers.
+"""
+
+from .base import Binding, Pass, storage_bindings
+from .blur import BlurPass
+from .composite import CompositePass
+from .occlusion import AoPass
+from .surface import SurfacePass
+from .triangle import TrianglePass
+
+__all__ = [
+    "AoPass",
+    "Binding",
+    "BlurPass",
+    "CompositePass",
+    "Pass",
+    "SurfacePass",
+    "TrianglePass",
+    "storage_bindings",
+]

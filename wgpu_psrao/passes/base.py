@@ -1,0 +1,117 @@
+"""What every pass shares: binding descriptions, layouts, pipelines by key."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..frame import FramePlan
+    from ..renderer import Renderer
+
+
+@dataclass(frozen=True)
+class Binding:
+    index: int
+    resource: str
+    kind: str  # uniform | storage_ro | tex_float | tex_uint | store_<format>
+
+
+def storage_bindings(storage: str) -> list[Binding]:
+    """Bindings of the triangle storage as read by storage_<mode>.wgsl."""
+    if storage == "packed":
+        return [Binding(10, "tri_packed", "tex_uint")]
+    if storage == "float":
+        return [
+            Binding(10, "tri_v0", "tex_float"),
+            Binding(11, "tri_v1", "tex_float"),
+            Binding(12, "tri_v2", "tex_float"),
+            Binding(13, "tri_id", "tex_uint"),
+        ]
+    return [*MESH_BINDINGS, Binding(13, "tri_id", "tex_uint")]
+
+
+FRAME_BINDING = Binding(0, "frame", "uniform")
+MESH_BINDINGS = [Binding(1, "positions", "storage_ro"), Binding(2, "indices", "storage_ro")]
+
+
+def layout_entry(b: Binding, visibility: int) -> dict:
+    import wgpu
+
+    if b.kind == "uniform":
+        return {"binding": b.index, "visibility": visibility, "buffer": {"type": "uniform"}}
+    if b.kind == "storage_ro":
+        return {
+            "binding": b.index,
+            "visibility": visibility,
+            "buffer": {"type": "read-only-storage"},
+        }
+    if b.kind in ("tex_float", "tex_uint"):
+        sample = "unfilterable-float" if b.kind == "tex_float" else "uint"
+        return {"binding": b.index, "visibility": visibility, "texture": {"sample_type": sample}}
+    if b.kind.startswith("store_"):
+        return {
+            "binding": b.index,
+            "visibility": visibility,
+            "storage_texture": {
+                "access": wgpu.StorageTextureAccess.write_only,
+                "format": b.kind.removeprefix("store_"),
+            },
+        }
+    raise ValueError(b.kind)
+
+
+class Pass:
+    """A pass: its bindings, its shader defines and how to encode it."""
+
+    name: str = ""
+    shader: str = ""
+    stage: str = ""  # the settings stage that re-runs it
+
+    def bindings(self, plan: FramePlan) -> list[Binding]:
+        raise NotImplementedError
+
+    def defines(self, plan: FramePlan) -> dict:
+        return {}
+
+    def constants(self, plan: FramePlan) -> dict:
+        return {}
+
+    def pipeline_key(self, plan: FramePlan) -> tuple:
+        return (
+            self.name,
+            self.shader,
+            tuple(sorted(self.defines(plan).items())),
+            tuple(sorted(self.constants(plan).items())),
+        )
+
+    def encode(self, r: Renderer, plan: FramePlan, encoder, timestamp_writes) -> None:
+        raise NotImplementedError
+
+
+class ComputePass(Pass):
+    """A full-screen compute pass with 8x8 workgroups."""
+
+    def create_pipeline(self, r: Renderer, plan: FramePlan):
+        import wgpu
+
+        module = r.shader_module(self.shader, self.defines(plan))
+        layout = r.bind_group_layout(self.bindings(plan), wgpu.ShaderStage.COMPUTE)
+        return r.device.create_compute_pipeline(
+            label=f"psrao:{self.name}",
+            layout=r.device.create_pipeline_layout(
+                label=f"psrao:{self.name}", bind_group_layouts=[layout]
+            ),
+            compute={"module": module, "entry_point": "main", "constants": self.constants(plan)},
+        )
+
+    def encode(self, r: Renderer, plan: FramePlan, encoder, timestamp_writes) -> None:
+        pipeline = r.pipeline(self, plan)
+        bind_group = r.bind_group(self, plan, pipeline)
+        kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
+        cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
+        cp.set_pipeline(pipeline)
+        cp.set_bind_group(0, bind_group)
+        w, h = plan.size
+        cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
+        cp.end()

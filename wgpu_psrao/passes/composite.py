@@ -1,0 +1,47 @@
+"""Composite pass: the picture (AO times diffuse shading) or a debug view."""
+
+from __future__ import annotations
+
+from .base import FRAME_BINDING, Binding, ComputePass, storage_bindings
+
+
+class CompositePass(ComputePass):
+    name = "composite"
+    shader = "composite_pass.wgsl"
+    stage = "composite"
+
+    @staticmethod
+    def reads(plan) -> dict[str, bool]:
+        view = plan.view
+        return {
+            "triangles": view == "ids" or view.startswith("vertex"),
+            "normal": view in ("final", "ao", "normal", "depth"),
+            "ao": plan.ao and view in ("final", "ao"),
+        }
+
+    def bindings(self, plan):
+        reads = self.reads(plan)
+        out = [FRAME_BINDING]
+        if reads["triangles"]:
+            out += storage_bindings(plan.storage)
+        if reads["normal"]:
+            out.append(Binding(21, "normal", "tex_float"))
+        if reads["ao"]:
+            out.append(Binding(33, plan.ao_final, "tex_float"))
+        return [*out, Binding(40, "color", "store_rgba8unorm")]
+
+    def defines(self, plan):
+        reads = self.reads(plan)
+        view = plan.view
+        d = {
+            "READS_TRIANGLES": int(reads["triangles"]),
+            "READS_NORMAL": int(reads["normal"]),
+            "READS_AO": int(reads["ao"]),
+            "SHADING": int(plan.shading),
+            "VIEW_" + ("VERTEX" if view.startswith("vertex") else view.upper()): 1,
+        }
+        if reads["triangles"]:
+            d["STORAGE"] = plan.storage.replace("-", "_")
+        if view.startswith("vertex"):
+            d["VERTEX_INDEX"] = int(view[-1])
+        return d

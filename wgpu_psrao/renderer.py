@@ -1,0 +1,445 @@
+"""The renderer: a scene on the GPU, and frames assembled from the passes a render needs.
+
+Resources are created for what the frame plan lists and kept across frames;
+pipelines are cached by a key of what changes shader code; a pass re-runs only
+when an input it depends on changed (its signature), so moving an AO slider
+re-runs AO and what follows, and a view change only the composite.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .camera import Camera
+from .errors import DeviceError, InputError, culprit
+from .frame import TEXTURES, FramePlan, make_plan
+from .gpu import GpuContext, ResourceTracker, get_context
+from .passes import AoPass, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
+from .passes.base import layout_entry
+from .scene import Scene
+from .settings import Settings
+from .shaders import compile_shader
+from .structs import FRAME_PARAMS
+
+_BPP = {
+    "depth32float": 4,
+    "r32uint": 4,
+    "r32float": 4,
+    "rgba8unorm": 4,
+    "rgba32uint": 16,
+    "rgba32float": 16,
+}
+
+
+@dataclass
+class FrameResult:
+    """What one render did: the passes that ran, their times, what the GPU holds."""
+
+    plan: FramePlan
+    passes: list[str]
+    timings_ms: dict[str, float]  # per pass that ran (GPU timestamps when offered)
+    wall_ms: dict[str, float]  # per pass: submit + wait on the CPU clock
+    frame_ms: float  # whole render() call on the CPU clock
+    timing_method: str
+    gpu_memory_bytes: dict[str, int] = field(default_factory=dict)
+
+
+class Renderer:
+    def __init__(
+        self, scene: Scene, settings: Settings | None = None, context: GpuContext | None = None
+    ):
+        self.ctx = context or get_context()
+        self.device = self.ctx.device
+        self.res = ResourceTracker(self.device)
+        self.passes: dict[str, Pass] = {
+            p.name: p
+            for p in (
+                TrianglePass(),
+                SurfacePass(),
+                AoPass(),
+                BlurPass(0),
+                BlurPass(1),
+                CompositePass(),
+            )
+        }
+        self._modules: dict[tuple, object] = {}
+        self._layouts: dict[tuple, object] = {}
+        self._pipelines: dict[tuple, object] = {}
+        self._bind_groups: dict[tuple, object] = {}
+        self.pipeline_creations = 0
+        self._signatures: dict[str, tuple] = {}
+        self._textures_size: tuple[int, int] | None = None
+        self._uniform_bytes = b""
+        self._geometry_version = 0
+        self._uploaded_eye: tuple | None = None
+        self.res.buffer("frame", FRAME_PARAMS.dtype.itemsize, _usage("UNIFORM", "COPY_DST"))
+        self.res.buffer("sync", 16, _usage("COPY_SRC"))
+        if self.ctx.has_timestamps:
+            self._query_set = self.device.create_query_set(
+                label="psrao:timestamps", type="timestamp", count=16
+            )
+            self.res.buffer("timestamps", 16 * 8, _usage("QUERY_RESOLVE", "COPY_SRC"))
+        self.settings = (settings or scene.render_settings()).validate()
+        self.camera = scene.camera
+        self.set_scene(scene)
+
+    # ------------------------------------------------------------------ scene
+    def set_scene(self, scene: Scene) -> None:
+        positions, indices, offsets = scene.merged()
+        limit = self.ctx.limits.get("max-storage-buffer-binding-size", 128 << 20)
+        for name, nbytes in (("positions", positions.shape[0] * 12), ("indices", indices.size * 4)):
+            if nbytes > limit:
+                raise InputError(
+                    f"{scene.source}: the scene's {name} take {nbytes / 2**20:.1f} MiB, over this "
+                    f"device's max-storage-buffer-binding-size of {limit / 2**20:.0f} MiB "
+                    f"({scene.triangle_count} triangles)"
+                )
+        self.scene = scene
+        self.camera = scene.camera
+        self._positions64 = positions
+        self.triangle_count = int(indices.shape[0])
+        self.mesh_offsets = offsets
+        self.res.buffer("positions", positions.shape[0] * 12, _usage("STORAGE", "COPY_DST"))
+        self.res.buffer(
+            "indices", indices.size * 4, _usage("STORAGE"), data=indices.astype(np.uint32).tobytes()
+        )
+        self._uploaded_eye = None
+        self._geometry_version += 1
+        self._bind_groups.clear()
+        self._signatures.clear()
+
+    def set_camera(self, camera: Camera) -> None:
+        self.camera = camera.validate()
+
+    def _upload_positions(self) -> None:
+        """Camera-relative positions: world minus eye in float64, then float32."""
+        eye = tuple(self.camera.eye)
+        if eye == self._uploaded_eye:
+            return
+        rel = (self._positions64 - np.asarray(eye, dtype=np.float64)).astype(np.float32)
+        self.device.queue.write_buffer(self.res.get("positions"), 0, rel.tobytes())
+        self._uploaded_eye = eye
+
+    # --------------------------------------------------------------- uniforms
+    def packing_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """Box holding every vertex, camera-relative, as float32 (min, extent)."""
+        rel = self._positions64 - np.asarray(self.camera.eye, dtype=np.float64)
+        lo, hi = rel.min(axis=0), rel.max(axis=0)
+        span = hi - lo
+        # A flat scene has zero extent along an axis; keep the box non-degenerate.
+        span = np.maximum(span, max(span.max(), 1e-30) * 1e-6)
+        lo32 = np.nextafter(lo.astype(np.float32), np.float32(-np.inf))
+        ext32 = np.nextafter((span * (1 + 1e-6)).astype(np.float32), np.float32(np.inf))
+        return lo32, ext32
+
+    def self_offset(self, settings: Settings) -> float:
+        """Secondary-ray offset along the normal: the error bound of the stored geometry.
+
+        packed: a vertex moves by at most half a quantization step per axis, so a
+        point on a stored triangle moves by at most |step| / 2; the shading point and
+        a neighbouring stored triangle can both move: 2 * |step| / 2 = |step|
+        (robustness.md, "Self-intersection"). Plus float32 rounding of the largest
+        camera-relative coordinate (2^-21 relative, a few ulp).
+        """
+        lo, ext = self.packing_frame()
+        float_term = float(2.0**-21 * max(np.abs(lo).max(), np.abs(lo + ext).max()))
+        if settings.storage != "packed":
+            return float_term
+        levels = np.array([2.0**k - 1 for k in settings.bits])
+        step = ext.astype(np.float64) / levels
+        return float(np.linalg.norm(step)) + float_term
+
+    def frame_params(self, settings: Settings) -> np.ndarray:
+        w, h = settings.width, settings.height
+        cam = self.camera
+        u = FRAME_PARAMS.zeros()
+        lo, ext = self.packing_frame()
+        rel = self._positions64 - np.asarray(cam.eye)
+        f = cam.basis()[2]
+        depths = rel @ f
+        far = max(float(np.linalg.norm(rel, axis=1).max()) * 1.01, 1e-30)
+        near = far * 1e-5
+        proj = cam.projection(w / h, near, far)
+        view_proj = proj @ cam.view_rotation()
+        u["view_proj"] = view_proj.T.astype(np.float32)  # numpy [col][row] = WGSL column-major
+        rx, ry, rz = cam.ray_vectors(w / h)
+        u["ray_x"][:3], u["ray_y"][:3], u["ray_z"][:3] = rx, ry, rz
+        u["box_min"][:3] = lo
+        u["box_extent"][:3] = ext
+        u["box_inv_extent"][:3] = (1.0 / ext.astype(np.float64)).astype(np.float32)
+        light = np.asarray(self.scene.light_dir, dtype=np.float64)
+        u["light_dir"][:3] = light / np.linalg.norm(light)
+        u["bits"][:3] = settings.bits
+        u["size"] = (w, h)
+        u["samples"], u["steps"], u["radius"] = settings.samples, settings.steps, settings.radius
+        u["self_offset"] = self.self_offset(settings)
+        u["seed"] = settings.seed
+        u["tri_count"] = self.triangle_count
+        u["near"] = near
+        u["depth_lo"] = max(float(depths.min()), near)
+        u["depth_hi"] = max(float(depths.max()), near * 2)
+        u["blur_radius"] = settings.blur_radius
+        u["blur_depth_sigma"] = settings.blur_depth_sigma
+        u["blur_normal_power"] = settings.blur_normal_power
+        u["ambient"] = settings.ambient
+        return u
+
+    # ------------------------------------------------------- pipelines & c.
+    def shader_module(self, name: str, defines: dict):
+        key = (name, tuple(sorted(defines.items())))
+        if key not in self._modules:
+            self._modules[key] = compile_shader(self.device, name, defines)
+        return self._modules[key]
+
+    def bind_group_layout(self, bindings, visibility: int):
+        key = (tuple(bindings), visibility)
+        if key not in self._layouts:
+            self._layouts[key] = self.device.create_bind_group_layout(
+                label="psrao:layout", entries=[layout_entry(b, visibility) for b in bindings]
+            )
+        return self._layouts[key]
+
+    def pipeline(self, p: Pass, plan: FramePlan):
+        key = p.pipeline_key(plan)
+        if key not in self._pipelines:
+            self._pipelines[key] = _device_call(
+                lambda: p.create_pipeline(self, plan), f"pipeline {p.name}"
+            )
+            self.pipeline_creations += 1
+        return self._pipelines[key]
+
+    def bind_group(self, p: Pass, plan: FramePlan, pipeline):
+        bindings = p.bindings(plan)
+        key = (p.pipeline_key(plan), self._geometry_version, self._textures_size)
+        if key not in self._bind_groups:
+            entries = []
+            for b in bindings:
+                obj = self.res.get(b.resource)
+                if b.kind in ("uniform", "storage_ro"):
+                    resource = {"buffer": obj, "offset": 0, "size": obj.size}
+                else:
+                    resource = obj.create_view()
+                entries.append({"binding": b.index, "resource": resource})
+            self._bind_groups[key] = self.device.create_bind_group(
+                label=f"psrao:{p.name}", layout=pipeline.get_bind_group_layout(0), entries=entries
+            )
+        return self._bind_groups[key]
+
+    # ---------------------------------------------------------------- textures
+    def _ensure_textures(self, plan: FramePlan) -> None:
+        max_dim = self.ctx.limits.get("max-texture-dimension-2d", 8192)
+        w, h = plan.size
+        if w > max_dim or h > max_dim:
+            raise culprit(
+                "--width/--height",
+                f"{w}x{h} exceeds this device's max-texture-dimension-2d {max_dim}",
+            )
+        if plan.size != self._textures_size:
+            self.res.release_all(keep={"frame", "sync", "positions", "indices", "timestamps"})
+            self._textures_size = plan.size
+            self._bind_groups.clear()
+            self._signatures.clear()
+        for name in plan.textures():
+            if name not in self.res:
+                self.res.texture(name, plan.size, TEXTURES[name], _texture_usage(TEXTURES[name]))
+                self._bind_groups.clear()
+
+    @staticmethod
+    def memory_estimate(plan: FramePlan) -> dict[str, int]:
+        """Bytes each texture of ``plan`` needs, computed before allocating."""
+        w, h = plan.size
+        return {name: w * h * _BPP[TEXTURES[name]] for name in plan.textures()}
+
+    # ------------------------------------------------------------------ render
+    def plan(
+        self, settings: Settings | None = None, outputs: tuple[str, ...] = ("image",)
+    ) -> FramePlan:
+        s = settings or self.settings
+        return make_plan(s, self.scene.effects, outputs, self.ctx.has_primitive_index)
+
+    def render(
+        self,
+        settings: Settings | None = None,
+        camera: Camera | None = None,
+        outputs: tuple[str, ...] = ("image",),
+        sync_timing: bool = True,
+    ) -> FrameResult:
+        t_start = time.perf_counter()
+        if settings is not None:
+            self.settings = settings.validate()
+        if camera is not None:
+            self.set_camera(camera)
+        s = self.settings
+        plan = self.plan(s, outputs)
+        self._ensure_textures(plan)
+        self._upload_positions()
+        params = self.frame_params(s).tobytes()
+        if params != self._uniform_bytes:
+            self.device.queue.write_buffer(self.res.get("frame"), 0, params)
+            self._uniform_bytes = params
+
+        to_run = []
+        upstream: tuple = ()
+        for name in plan.pass_names():
+            sig = self._signature(name, plan, s, upstream)
+            upstream = sig
+            if self._signatures.get(name) != sig:
+                to_run.append(name)
+                # a re-run pass invalidates everything downstream of it
+        # once a pass re-runs, its dependants' signatures differ too (they embed it)
+        timings, wall, method = self._run(plan, to_run)
+        for name in to_run:
+            self._signatures[name] = self._signature_cache[name]
+        return FrameResult(
+            plan=plan,
+            passes=to_run,
+            timings_ms=timings,
+            wall_ms=wall,
+            frame_ms=(time.perf_counter() - t_start) * 1e3,
+            timing_method=method,
+            gpu_memory_bytes=self.res.bytes(),
+        )
+
+    def _signature(self, name: str, plan: FramePlan, s: Settings, upstream: tuple) -> tuple:
+        if not hasattr(self, "_signature_cache"):
+            self._signature_cache: dict[str, tuple] = {}
+        stage = self.passes[name].stage
+        if name == "triangle":
+            bits = s.bits if plan.storage == "packed" else None
+            sig = (
+                self._geometry_version,
+                self.camera,
+                plan.size,
+                plan.storage,
+                bits,
+                plan.primitive_index,
+            )
+        elif name == "composite":
+            sig = (upstream, s.stage_key(stage), plan, self.scene.light_dir)
+        else:
+            sig = (upstream, s.stage_key(stage), plan.storage)
+        self._signature_cache[name] = sig
+        return sig
+
+    def _wait_idle(self) -> None:
+        # wgpu-py 0.32's on_submitted_work_done_sync fails (a cffi callback
+        # signature mismatch); mapping a tiny buffer waits for the queue as well.
+        self.device.queue.read_buffer(self.res.get("sync"), 0, 16)
+
+    def _run(self, plan: FramePlan, names: list[str]) -> tuple[dict, dict, str]:
+        q = self.device.queue
+        use_ts = self.ctx.has_timestamps and names
+        wall: dict[str, float] = {}
+        for i, name in enumerate(names):
+            enc = self.device.create_command_encoder(label=f"psrao:{name}")
+            tw = None
+            if use_ts:
+                tw = {
+                    "query_set": self._query_set,
+                    "beginning_of_pass_write_index": 2 * i,
+                    "end_of_pass_write_index": 2 * i + 1,
+                }
+            _device_call(
+                lambda enc=enc, tw=tw, name=name: self.passes[name].encode(self, plan, enc, tw),
+                name,
+            )
+            cmd = _device_call(enc.finish, name)
+            t0 = time.perf_counter()
+            q.submit([cmd])
+            self._wait_idle()
+            wall[name] = (time.perf_counter() - t0) * 1e3
+        if not use_ts:
+            return dict(wall), wall, "wall"
+        enc = self.device.create_command_encoder(label="psrao:resolve")
+        enc.resolve_query_set(self._query_set, 0, 2 * len(names), self.res.get("timestamps"), 0)
+        q.submit([enc.finish()])
+        ticks = np.frombuffer(q.read_buffer(self.res.get("timestamps")), dtype=np.uint64)
+        # wgpu-py has no wrapper for the timestamp period; it is 1 ns on lavapipe and
+        # on the Vulkan drivers measured (see docs/timing.md for the check).
+        timings = {
+            name: float(max(int(ticks[2 * i + 1]) - int(ticks[2 * i]), 0)) / 1e6
+            for i, name in enumerate(names)
+        }
+        return timings, wall, "timestamp"
+
+    # ---------------------------------------------------------------- readback
+    def read_texture(self, name: str) -> np.ndarray:
+        fmt = TEXTURES[name]
+        w, h = self._textures_size
+        bpp = _BPP[fmt]
+        data = self.device.queue.read_texture(
+            {"texture": self.res.get(name)},
+            {"bytes_per_row": w * bpp, "rows_per_image": h},
+            (w, h, 1),
+        )
+        dtype, comps = {
+            "r32uint": (np.uint32, 1),
+            "r32float": (np.float32, 1),
+            "rgba8unorm": (np.uint8, 4),
+            "rgba32uint": (np.uint32, 4),
+            "rgba32float": (np.float32, 4),
+        }[fmt]
+        arr = np.frombuffer(data, dtype=dtype).reshape(h, w, comps)
+        return arr[..., 0] if comps == 1 else arr
+
+    def image(self) -> np.ndarray:
+        return self.read_texture("color")
+
+    def ao(self, blurred: bool = False) -> np.ndarray:
+        return self.read_texture("ao_blurred" if blurred else "ao").copy()
+
+    def surface(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """mask (H, W) bool, world position (H, W, 3) float32, unit normal (H, W, 3) float32."""
+        pos = self.read_texture("position")
+        nrm = self.read_texture("normal")
+        mask = pos[..., 3] > 0.5
+        world = pos[..., :3].astype(np.float64) + np.asarray(self.camera.eye, dtype=np.float64)
+        world[~mask] = 0.0
+        normal = nrm[..., :3].copy()
+        normal[~mask] = 0.0
+        return mask, world.astype(np.float32), normal
+
+
+def _usage(*names: str) -> int:
+    import wgpu
+
+    flags = 0
+    for n in names:
+        flags |= getattr(wgpu.BufferUsage, n)
+    return flags
+
+
+def _texture_usage(fmt: str) -> int:
+    import wgpu
+
+    u = wgpu.TextureUsage
+    if fmt == "depth32float":
+        return u.RENDER_ATTACHMENT
+    if fmt in ("rgba32uint", "r32uint") or fmt == "rgba32float":
+        # triangle storage is a render target; surface textures are storage-written
+        return u.RENDER_ATTACHMENT | u.STORAGE_BINDING | u.TEXTURE_BINDING | u.COPY_SRC
+    return u.STORAGE_BINDING | u.TEXTURE_BINDING | u.COPY_SRC
+
+
+def _device_call(fn, what: str):
+    import wgpu
+
+    try:
+        return fn()
+    except wgpu.GPUError as e:
+        text = str(e).split("Caused by:")[-1].strip().splitlines()
+        raise DeviceError(
+            f"GPU error in {what}: {' '.join(x.strip() for x in text if x.strip())[:300]}"
+        ) from None
+
+
+def render_scene(scene: Scene, settings: Settings | None = None, outputs=("image",)):
+    """One-shot convenience: (renderer, frame result)."""
+    r = Renderer(scene, settings)
+    return r, r.render(outputs=outputs)
+
+
+__all__ = ["FrameResult", "Renderer", "render_scene"]

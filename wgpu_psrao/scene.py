@@ -1,0 +1,376 @@
+"""Scenes: a TOML file with a camera and meshes (files or procedural primitives).
+
+Everything is validated up front and kept in float64; the renderer makes the
+positions camera-relative in float64 before they become float32 on the GPU.
+Unknown keys are errors, and every message names the file and the key.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .camera import Camera
+from .errors import culprit
+from .settings import Settings, _read_toml
+
+MESH_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+EFFECTS = ("ao", "blur", "shading")
+
+_TRANSFORM_KEYS = {"translate", "scale", "rotate", "name"}
+# primitive -> {parameter: default}
+PRIMITIVES: dict[str, dict[str, Any]] = {
+    "plane": {"size": [1.0, 1.0], "subdivisions": 1},
+    "box": {"size": [1.0, 1.0, 1.0]},
+    "sphere": {"radius": 0.5, "subdivisions": 3},
+    "cylinder": {"radius": 0.5, "height": 1.0, "sections": 32},
+    "cone": {"radius": 0.5, "height": 1.0, "sections": 32},
+    "torus": {"major_radius": 0.5, "minor_radius": 0.15, "sections": 32},
+}
+
+
+@dataclass
+class Mesh:
+    name: str
+    positions: np.ndarray  # (V, 3) float64, world space
+    indices: np.ndarray  # (T, 3) uint32
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0])
+
+
+@dataclass
+class Scene:
+    camera: Camera
+    meshes: list[Mesh]
+    effects: tuple[str, ...] = EFFECTS
+    light_dir: tuple[float, float, float] = (0.4, 1.0, 0.6)
+    settings: dict[str, Any] = field(default_factory=dict)  # per-scene setting defaults
+    source: str = "<api>"
+
+    # ----------------------------------------------------------- merged view
+    def merged(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """All meshes as one (V,3) float64 position array, one (T,3) uint32 index array
+        and the first triangle of each mesh (M+1 offsets)."""
+        pos, idx, offsets, base = [], [], [0], 0
+        for m in self.meshes:
+            pos.append(m.positions)
+            idx.append(m.indices.astype(np.int64) + base)
+            base += m.positions.shape[0]
+            offsets.append(offsets[-1] + m.triangle_count)
+        positions = np.concatenate(pos) if pos else np.zeros((0, 3))
+        indices = np.concatenate(idx) if idx else np.zeros((0, 3), np.int64)
+        return positions, indices.astype(np.uint32), np.array(offsets, dtype=np.int64)
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(m.triangle_count for m in self.meshes)
+
+    def triangles(self) -> np.ndarray:
+        """(T, 3, 3) float64 world-space triangle soup (for the reference)."""
+        positions, indices, _ = self.merged()
+        return positions[indices]
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        positions, _, _ = self.merged()
+        return positions.min(axis=0), positions.max(axis=0)
+
+    def render_settings(self, base: Settings | None = None) -> Settings:
+        """``base`` with this scene's ``[settings]`` table applied."""
+        return (base or Settings()).replace(_source=f"{self.source}: [settings]", **self.settings)
+
+    @staticmethod
+    def from_triangles(
+        triangles: np.ndarray, camera: Camera, name: str = "triangles", **kw: Any
+    ) -> Scene:
+        """A scene from a (T, 3, 3) triangle soup (tests, oracles)."""
+        tris = np.asarray(triangles, dtype=np.float64).reshape(-1, 3, 3)
+        mesh = _checked_mesh(
+            name, tris.reshape(-1, 3), np.arange(tris.shape[0] * 3).reshape(-1, 3), name
+        )
+        return Scene(camera=camera.validate(), meshes=[mesh], **kw)
+
+
+# --------------------------------------------------------------------- loading
+def default_scene_path() -> Path:
+    return Path(str(resources.files("wgpu_psrao.scenes").joinpath("default.toml")))
+
+
+def load_scene(path: str | Path | None = None) -> Scene:
+    """Load and validate a scene file (the bundled default scene when ``path`` is None)."""
+    p = Path(path) if path is not None else default_scene_path()
+    if p.suffix.lower() in MESH_FORMATS:
+        return _scene_from_mesh_file(p)
+    if p.suffix.lower() != ".toml" and p.exists() and not p.is_dir():
+        raise culprit(
+            str(p),
+            f"unsupported scene format '{p.suffix}' (use .toml or a mesh: "
+            f"{', '.join(MESH_FORMATS)})",
+        )
+    data = _read_toml(p)
+    return parse_scene(data, str(p), p.parent)
+
+
+def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
+    _check_keys(data, {"camera", "mesh", "effects", "light", "settings"}, source, "")
+    if "camera" not in data:
+        raise culprit(source, "missing table [camera]")
+    cam = data["camera"]
+    if not isinstance(cam, dict):
+        raise culprit(f"{source}: camera", "must be a table [camera]")
+    _check_keys(cam, {"eye", "target", "up", "fov_y"}, source, "camera.")
+    camera = Camera(**{k: cam[k] for k in cam}).validate(f"{source}: camera")
+
+    meshes_raw = data.get("mesh")
+    if meshes_raw is None:
+        raise culprit(source, "no [[mesh]] entries: a scene needs at least one mesh")
+    if not isinstance(meshes_raw, list) or not all(isinstance(m, dict) for m in meshes_raw):
+        raise culprit(f"{source}: mesh", "must be an array of tables [[mesh]]")
+    meshes = [_parse_mesh(m, f"{source}: mesh[{i}]", base_dir) for i, m in enumerate(meshes_raw)]
+
+    effects = data.get("effects", list(EFFECTS))
+    if not isinstance(effects, list) or not all(isinstance(e, str) for e in effects):
+        raise culprit(f"{source}: effects", f"must be a list of strings from {list(EFFECTS)}")
+    for e in effects:
+        if e not in EFFECTS:
+            raise culprit(
+                f"{source}: effects", f"unknown effect '{e}' (known: {', '.join(EFFECTS)})"
+            )
+    if len(set(effects)) != len(effects):
+        raise culprit(f"{source}: effects", "lists an effect twice")
+    effects = tuple(e for e in EFFECTS if e in effects)
+
+    light = data.get("light", {})
+    if not isinstance(light, dict):
+        raise culprit(f"{source}: light", "must be a table [light]")
+    _check_keys(light, {"direction"}, source, "light.")
+    light_dir = _vec3(light.get("direction", [0.4, 1.0, 0.6]), f"{source}: light.direction")
+    if np.linalg.norm(light_dir) == 0:
+        raise culprit(f"{source}: light.direction", "must not be the zero vector")
+
+    settings = data.get("settings", {})
+    if not isinstance(settings, dict):
+        raise culprit(f"{source}: settings", "must be a table [settings]")
+    scene = Scene(camera, meshes, effects, tuple(light_dir), dict(settings), source)
+    scene.render_settings()  # validate now, naming the file
+    return scene
+
+
+def _scene_from_mesh_file(p: Path) -> Scene:
+    """A mesh file opened directly: frame it with a camera looking at it."""
+    mesh = _load_mesh_file(p, str(p))
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    center, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
+    eye = center + np.array([0.35, 0.45, 1.0]) * size * 1.1
+    camera = Camera(tuple(eye), tuple(center), (0.0, 1.0, 0.0), 45.0).validate(str(p))
+    return Scene(camera, [mesh], source=str(p), settings={"radius": 0.1 * size})
+
+
+def _parse_mesh(m: dict, where: str, base_dir: Path) -> Mesh:
+    if ("path" in m) == ("primitive" in m):
+        raise culprit(where, "needs exactly one of 'path' (a mesh file) or 'primitive'")
+    if "path" in m:
+        _check_keys(m, _TRANSFORM_KEYS | {"path"}, where, "")
+        if not isinstance(m["path"], str):
+            raise culprit(f"{where}.path", "must be a string")
+        file = (
+            (base_dir / m["path"]).resolve()
+            if not Path(m["path"]).is_absolute()
+            else Path(m["path"])
+        )
+        mesh = _load_mesh_file(file, f"{where}.path ({file})")
+        name = m.get("name", Path(m["path"]).stem)
+    else:
+        kind = m["primitive"]
+        if kind not in PRIMITIVES:
+            raise culprit(
+                f"{where}.primitive", f"unknown primitive {kind!r} (known: {', '.join(PRIMITIVES)})"
+            )
+        params = PRIMITIVES[kind]
+        _check_keys(m, _TRANSFORM_KEYS | {"primitive"} | set(params), where, "")
+        mesh = _make_primitive(kind, {k: m.get(k, v) for k, v in params.items()}, where)
+        name = m.get("name", kind)
+    if not isinstance(name, str):
+        raise culprit(f"{where}.name", "must be a string")
+    positions = _transform(mesh.positions, m, where)
+    return Mesh(name, positions, mesh.indices)
+
+
+def _transform(pos: np.ndarray, m: dict, where: str) -> np.ndarray:
+    """scale, then rotate (about x, then y, then z; degrees), then translate; in float64."""
+    scale = m.get("scale", 1.0)
+    if isinstance(scale, int | float) and not isinstance(scale, bool):
+        s = np.full(3, float(scale))
+    else:
+        s = _vec3(scale, f"{where}.scale")
+    if not np.all(np.isfinite(s)) or np.any(s == 0):
+        raise culprit(f"{where}.scale", f"must be finite and non-zero (got {scale!r})")
+    rx, ry, rz = np.radians(_vec3(m.get("rotate", [0, 0, 0]), f"{where}.rotate"))
+    cx, sx, cy, sy, cz, sz = (
+        math.cos(rx),
+        math.sin(rx),
+        math.cos(ry),
+        math.sin(ry),
+        math.cos(rz),
+        math.sin(rz),
+    )
+    rot_x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    rot_y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rot_z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    t = _vec3(m.get("translate", [0, 0, 0]), f"{where}.translate")
+    return (pos * s) @ (rot_z @ rot_y @ rot_x).T + t
+
+
+def _make_primitive(kind: str, p: dict, where: str) -> Mesh:
+    import trimesh.creation as tc
+
+    def num(key: str, lo: float = 0.0) -> float:
+        v = p[key]
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= lo:
+            raise culprit(f"{where}.{key}", f"must be a finite number > {lo:g} (got {v!r})")
+        return float(v)
+
+    def count(key: str, lo: int, hi: int) -> int:
+        v = p[key]
+        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+            raise culprit(f"{where}.{key}", f"must be an integer in [{lo}, {hi}] (got {v!r})")
+        return v
+
+    def sizes(key: str, n: int) -> np.ndarray:
+        v = p[key]
+        arr = (
+            np.full(n, float(v)) if isinstance(v, int | float) and not isinstance(v, bool) else None
+        )
+        if arr is None:
+            if (
+                not isinstance(v, list)
+                or len(v) != n
+                or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+            ):
+                raise culprit(f"{where}.{key}", f"must be a number or {n} numbers (got {v!r})")
+            arr = np.array(v, dtype=np.float64)
+        if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise culprit(f"{where}.{key}", f"must be finite and > 0 (got {v!r})")
+        return arr
+
+    if kind == "plane":
+        sx, sz = sizes("size", 2)
+        n = count("subdivisions", 1, 1024)
+        g = np.linspace(-0.5, 0.5, n + 1)
+        xx, zz = np.meshgrid(g * sx, g * sz, indexing="xy")
+        pos = np.stack([xx.ravel(), np.zeros(xx.size), zz.ravel()], axis=1)
+        i = np.arange(n)
+        a = (i[None, :] + (n + 1) * i[:, None]).ravel()
+        b, c, d = a + 1, a + n + 1, a + n + 2
+        # counter-clockwise seen from +y
+        idx = np.concatenate([np.stack([a, c, b], 1), np.stack([b, c, d], 1)])
+        return Mesh(kind, pos, idx.astype(np.uint32))
+    if kind == "box":
+        tm = tc.box(extents=sizes("size", 3))
+    elif kind == "sphere":
+        tm = tc.icosphere(subdivisions=count("subdivisions", 0, 7), radius=num("radius"))
+    elif kind in ("cylinder", "cone"):
+        make = tc.cylinder if kind == "cylinder" else tc.cone
+        tm = make(radius=num("radius"), height=num("height"), sections=count("sections", 3, 4096))
+        # trimesh builds them along z; stand them up along y like the other primitives
+        tm.apply_transform(np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]]))
+    else:  # torus
+        major, minor = num("major_radius"), num("minor_radius")
+        if minor >= major:
+            raise culprit(f"{where}.minor_radius", "must be smaller than major_radius")
+        n = count("sections", 3, 4096)
+        tm = tc.torus(
+            major_radius=major, minor_radius=minor, major_sections=n, minor_sections=max(3, n // 2)
+        )
+        # trimesh's torus lies in the xy plane; stand it on the xz floor
+        tm.apply_transform(np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]]))
+    return Mesh(
+        kind, np.asarray(tm.vertices, dtype=np.float64), np.asarray(tm.faces, dtype=np.uint32)
+    )
+
+
+def _load_mesh_file(path: Path, where: str) -> Mesh:
+    import trimesh
+
+    if path.is_dir():
+        raise culprit(where, "is a directory, expected a mesh file")
+    if not path.exists():
+        raise culprit(where, "file not found")
+    if path.suffix.lower() not in MESH_FORMATS:
+        raise culprit(
+            where, f"unsupported mesh format '{path.suffix}' (supported: {', '.join(MESH_FORMATS)})"
+        )
+    try:
+        with open(path, "rb") as fh:
+            fh.read(1)
+    except OSError as e:
+        raise culprit(where, f"cannot read ({e.strerror})") from None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            tm = trimesh.load(str(path), force="mesh", process=False)
+        vertices = np.asarray(tm.vertices, dtype=np.float64)
+        faces = np.asarray(tm.faces)
+    except Exception as e:  # trimesh raises many types on malformed files
+        text = str(e).splitlines()[0][:160] if str(e) else type(e).__name__
+        raise culprit(where, f"cannot parse mesh ({text})") from None
+    return _checked_mesh(path.stem, vertices, faces, where)
+
+
+def _checked_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, where: str) -> Mesh:
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
+        raise culprit(where, "mesh has no triangles")
+    if faces.shape[0] == 0:
+        raise culprit(where, "mesh has no triangles")
+    if not np.all(np.isfinite(vertices)):
+        bad = int(np.argwhere(~np.isfinite(vertices).all(axis=1))[0, 0])
+        raise culprit(where, f"vertex {bad} has a NaN or infinite coordinate")
+    faces = faces.astype(np.int64)
+    if faces.min() < 0 or faces.max() >= vertices.shape[0]:
+        raise culprit(
+            where,
+            f"face indices out of range (have {vertices.shape[0]} vertices, "
+            f"indices span {faces.min()}..{faces.max()})",
+        )
+    tri = vertices[faces]
+    area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    keep = area2 > 0.0
+    if not keep.all():
+        dropped = int((~keep).sum())
+        if dropped == faces.shape[0]:
+            raise culprit(where, f"all {dropped} triangles are degenerate (zero area)")
+        warnings.warn(
+            f"{where}: dropped {dropped} degenerate triangle(s) of zero area", stacklevel=3
+        )
+        faces = faces[keep]
+    if faces.shape[0] > np.iinfo(np.uint32).max // 3:
+        raise culprit(where, "too many triangles")
+    return Mesh(name, vertices, faces.astype(np.uint32))
+
+
+def _check_keys(d: dict, known: set[str], source: str, prefix: str) -> None:
+    for key in d:
+        if key not in known:
+            raise culprit(
+                f"{source}: {prefix}{key}", f"unknown key (known: {', '.join(sorted(known))})"
+            )
+
+
+def _vec3(v: Any, where: str) -> np.ndarray:
+    if (
+        not isinstance(v, list | tuple)
+        or len(v) != 3
+        or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+    ):
+        raise culprit(where, f"must be three numbers (got {v!r})")
+    a = np.array(v, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        raise culprit(where, f"must be finite (got {v!r})")
+    return a

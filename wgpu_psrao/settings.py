@@ -1,0 +1,262 @@
+"""Every render setting, described once.
+
+Each field of :class:`Settings` carries its default, range, units, help text,
+the pass that reads it and whether it changes shader code. The CLI builds its
+flags from this, the GUI its widgets and tooltips, and :func:`Settings.validate`
+checks values from every source (flags, settings TOML files, the Python API)
+with messages that name the flag or key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import culprit
+
+STORAGE_MODES = ("packed", "float", "triangle-id")
+FALLOFFS = ("none", "linear", "quadratic")
+VIEWS = ("final", "ao", "normal", "depth", "ids", "vertex0", "vertex1", "vertex2")
+METHODS = ("psrao",)
+
+# Stages in frame order; a setting invalidates its stage and every later one.
+STAGES = ("triangle", "surface", "ao", "blur", "composite")
+
+
+def setting(
+    default: Any,
+    *,
+    help: str,
+    stage: str,
+    units: str = "",
+    lo: float | None = None,
+    hi: float | None = None,
+    choices: tuple[str, ...] | None = None,
+    shader: bool = False,
+    flag: str | None = None,
+) -> Any:
+    """A dataclass field with the one description of a setting in its metadata."""
+    assert stage in STAGES
+    meta = dict(help=help, stage=stage, units=units, lo=lo, hi=hi, choices=choices, shader=shader)
+    meta["flag"] = flag
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class Settings:
+    width: int = setting(640, lo=1, hi=16384, units="px", stage="triangle", help="image width")
+    height: int = setting(480, lo=1, hi=16384, units="px", stage="triangle", help="image height")
+    method: str = setting(
+        "psrao", choices=METHODS, stage="ao", shader=True, help="ambient occlusion method"
+    )
+    storage: str = setting(
+        "packed",
+        choices=STORAGE_MODES,
+        stage="triangle",
+        shader=True,
+        help="per-pixel triangle storage: packed k-bit vertices (thesis), float32 vertices, "
+        "or a triangle id that fetches vertices from the mesh buffers",
+    )
+    bits: tuple[int, int, int] = setting(
+        (11, 11, 10),
+        lo=1,
+        hi=32,
+        units="bits per axis",
+        stage="triangle",
+        help="packed storage: bits for x, y, z of each vertex (each >= 1, sum <= 32)",
+    )
+    samples: int = setting(
+        16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"
+    )
+    steps: int = setting(
+        16, lo=1, hi=1024, units="steps", stage="ao", help="screen-space march steps per direction"
+    )
+    radius: float = setting(
+        0.5, lo=1e-12, hi=1e12, units="world units", stage="ao", help="ambient occlusion radius"
+    )
+    falloff: str = setting(
+        "none",
+        choices=FALLOFFS,
+        stage="ao",
+        shader=True,
+        help="weight of a hit by its distance t: none (exact A(x)), linear 1 - t/R, "
+        "quadratic 1 - (t/R)^2",
+    )
+    seed: int = setting(0, lo=0, hi=2**32 - 1, stage="ao", help="seed of the per-pixel noise")
+    blur: bool = setting(True, stage="blur", help="depth- and normal-aware blur of the AO")
+    blur_radius: int = setting(4, lo=1, hi=32, units="px", stage="blur", help="blur half-width")
+    blur_depth_sigma: float = setting(
+        0.05,
+        lo=1e-6,
+        hi=10.0,
+        units="relative depth",
+        stage="blur",
+        help="blur: relative depth difference at which a neighbour's weight falls to 1/e",
+    )
+    blur_normal_power: float = setting(
+        16.0, lo=0.0, hi=256.0, stage="blur", help="blur: exponent on max(0, n . n')"
+    )
+    view: str = setting(
+        "final", choices=VIEWS, stage="composite", shader=True, help="what the image shows"
+    )
+    ambient: float = setting(
+        0.35,
+        lo=0.0,
+        hi=1.0,
+        stage="composite",
+        help="composite: share of the light that is ambient (the rest is diffuse)",
+    )
+
+    # ----------------------------------------------------------------- helpers
+    @staticmethod
+    def fields() -> tuple[dataclasses.Field, ...]:
+        return dataclasses.fields(Settings)
+
+    @staticmethod
+    def spec(name: str) -> dict[str, Any]:
+        for f in dataclasses.fields(Settings):
+            if f.name == name:
+                return {"default": f.default, "type": f.type, **f.metadata}
+        raise KeyError(name)
+
+    @staticmethod
+    def flag_of(name: str) -> str:
+        meta = Settings.spec(name)
+        return meta["flag"] or "--" + name.replace("_", "-")
+
+    def replace(self, _source: str = "setting", **changes: Any) -> Settings:
+        """A copy with ``changes`` applied and validated; ``_source`` names them in errors."""
+        merged = {**dataclasses.asdict(self)}
+        for key, value in changes.items():
+            if key not in merged:
+                raise culprit(_where(_source, key), f"unknown setting (known: {', '.join(merged)})")
+            merged[key] = value
+        out = Settings(**{k: merged[k] for k in merged})
+        return out.validate(_source, only=changes.keys())
+
+    def validate(self, _source: str = "setting", only: Any = None) -> Settings:
+        """Check (and coerce) every value; returns a Settings with canonical types."""
+        values = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if only is None or f.name in only:
+                value = _coerce(f, value, _where(_source, f.name))
+            values[f.name] = value
+        return Settings(**values)
+
+    def as_dict(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)
+        d["bits"] = list(self.bits)
+        return d
+
+    def stage_key(self, stage: str) -> tuple:
+        """Values of every setting read by ``stage`` (changes re-run it)."""
+        return tuple(
+            getattr(self, f.name) for f in dataclasses.fields(self) if f.metadata["stage"] == stage
+        )
+
+    @staticmethod
+    def from_toml(path: str | Path, base: Settings | None = None) -> Settings:
+        """Settings from a TOML file (as saved by the GUI): a table ``[settings]`` or top level."""
+        p = Path(path)
+        data = _read_toml(p)
+        data = data.get("settings", data)
+        if not isinstance(data, dict):
+            raise culprit(str(p), "[settings] must be a table")
+        return (base or Settings()).replace(_source=str(p), **data)
+
+    def to_toml(self) -> str:
+        lines = ["[settings]"]
+        for key, value in self.as_dict().items():
+            if isinstance(value, bool):
+                text = "true" if value else "false"
+            elif isinstance(value, str):
+                text = f'"{value}"'
+            elif isinstance(value, list):
+                text = "[" + ", ".join(str(v) for v in value) + "]"
+            else:
+                text = repr(value)
+            lines.append(f"{key} = {text}")
+        return "\n".join(lines) + "\n"
+
+
+def _where(source: str, key: str) -> str:
+    if source == "flags":
+        return Settings.flag_of(key)
+    return f"{source}: key '{key}'" if source != "setting" else f"setting '{key}'"
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise culprit(str(path), "file not found") from None
+    except IsADirectoryError:
+        raise culprit(str(path), "is a directory, expected a TOML file") from None
+    except OSError as e:
+        raise culprit(str(path), f"cannot read ({e.strerror})") from None
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise culprit(str(path), "not UTF-8 text (is it a TOML file?)") from None
+    except tomllib.TOMLDecodeError as e:
+        raise culprit(str(path), f"TOML syntax error: {e}") from None
+
+
+def _coerce(f: dataclasses.Field, value: Any, where: str) -> Any:
+    meta = f.metadata
+    default = f.default
+    lo, hi, choices = meta["lo"], meta["hi"], meta["choices"]
+    if choices is not None:
+        if not isinstance(value, str) or value not in choices:
+            raise culprit(where, f"must be one of {', '.join(choices)} (got {value!r})")
+        return value
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise culprit(where, f"must be true or false (got {value!r})")
+        return value
+    if isinstance(default, tuple):
+        return _coerce_bits(value, where, int(lo), int(hi))
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int | float) or value != int(value):
+            raise culprit(where, f"must be an integer (got {value!r})")
+        value = int(value)
+    elif isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise culprit(where, f"must be a number (got {value!r})")
+        value = float(value)
+        if not math.isfinite(value):
+            raise culprit(where, f"must be finite (got {value!r})")
+    if (lo is not None and value < lo) or (hi is not None and value > hi):
+        units = f" {meta['units']}" if meta["units"] else ""
+        raise culprit(where, f"must be in [{_num(lo)}, {_num(hi)}]{units} (got {_num(value)})")
+    return value
+
+
+def _coerce_bits(value: Any, where: str, lo: int, hi: int) -> tuple[int, int, int]:
+    if isinstance(value, str):
+        parts = value.split(",")
+        try:
+            value = [int(p) for p in parts]
+        except ValueError:
+            msg = f"must be three integers X,Y,Z such as 11,11,10 (got {value!r})"
+            raise culprit(where, msg) from None
+    if (
+        not isinstance(value, list | tuple)
+        or len(value) != 3
+        or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    ):
+        raise culprit(where, f"must be three integers X,Y,Z such as 11,11,10 (got {value!r})")
+    if any(v < lo for v in value) or sum(value) > hi:
+        raise culprit(where, f"each must be >= {lo} and their sum <= {hi} (got {value!r})")
+    return tuple(int(v) for v in value)
+
+
+def _num(x: float | None) -> str:
+    if x is None:
+        return "inf"
+    return f"{x:g}"

@@ -1,0 +1,123 @@
+// AO pass (compute): the method of the thesis (chapter 3.2.2). For each pixel,
+// N cosine-weighted directions around the geometric normal, rotated per pixel by
+// seeded noise; each direction is marched in screen space for S steps out to the
+// radius R; at each step the stored triangle is fetched and intersected exactly.
+// The first hit within R occludes the direction. With falloff "none" the result
+// estimates A(x) = 1 - (1/pi) * integral V_R(x, w) (n . w) dw (method.md).
+//! include "lib_frame.wgsl"
+//! include "lib_camera.wgsl"
+//! include "lib_intersect.wgsl"
+//! include "lib_sampling.wgsl"
+//! include "storage_{STORAGE}.wgsl"
+
+// 0: none, 1: linear 1 - t/R, 2: quadratic 1 - (t/R)^2. Compiled in, so the
+// unused weights are not in the pipeline.
+override FALLOFF: u32 = 0u;
+
+@group(0) @binding(20) var in_position: texture_2d<f32>;
+@group(0) @binding(21) var in_normal: texture_2d<f32>;
+@group(0) @binding(30) var out_ao: texture_storage_2d<r32float, write>;
+
+fn hit_weight(t: f32, r: f32) -> f32 {
+    if (FALLOFF == 1u) {
+        return clamp(1.0 - t / r, 0.0, 1.0);
+    }
+    if (FALLOFF == 2u) {
+        let x = t / r;
+        return clamp(1.0 - x * x, 0.0, 1.0);
+    }
+    return 1.0;
+}
+
+fn to_pixel(clip: vec4f, size: vec2f) -> vec2f {
+    let ndc = clip.xy / clip.w;
+    return vec2f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y);
+}
+
+// Largest f in [0, 1] with a + f (b - a) inside [0, size] (Liang-Barsky, with
+// a inside). Positive-form tests, so a NaN end point gives 0 (no march).
+fn ps_clip_to_rect(a: vec2f, b: vec2f, size: vec2f) -> f32 {
+    let d = b - a;
+    var f = 1.0;
+    if (d.x > 0.0) { f = min(f, (size.x - a.x) / d.x); }
+    if (d.x < 0.0) { f = min(f, -a.x / d.x); }
+    if (d.y > 0.0) { f = min(f, (size.y - a.y) / d.y); }
+    if (d.y < 0.0) { f = min(f, -a.y / d.y); }
+    if (f >= 0.0 && f <= 1.0) {
+        return f;
+    }
+    return 0.0;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    let pos4 = textureLoad(in_position, texel, 0);
+    if (pos4.w == 0.0) {
+        textureStore(out_ao, texel, vec4f(1.0));  // background: open, costs nothing
+        return;
+    }
+    let p = pos4.xyz;
+    let n = textureLoad(in_normal, texel, 0).xyz;
+    let own_id = ps_load_triangle(texel).id;
+    let basis = ps_onb(n);
+    let r = ps_frame.radius;
+    let near = ps_frame.near;
+    let fsize = vec2f(size);
+
+    // Offset along the geometric normal by the error bound of the stored
+    // geometry (quantization, computed on the CPU) plus float32 rounding at |p|.
+    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
+    let o = p + n * (ps_frame.self_offset + 4.0e-7 * scale);
+    let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
+    let s0 = to_pixel(clip_o, fsize);
+
+    let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
+    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let samples = max(ps_frame.samples, 1u);
+    let steps = max(ps_frame.steps, 1u);
+    var occlusion = 0.0;
+    for (var i = 0u; i < samples; i++) {
+        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        // March segment o -> o + R w, clipped to the near plane: points behind the
+        // eye do not project.
+        var reach = r;
+        var clip_e = ps_frame.view_proj * vec4f(o + w * r, 1.0);
+        if (clip_e.w < near) {
+            let f = (clip_o.w - near) / (clip_o.w - clip_e.w);
+            reach = r * clamp(f, 0.0, 1.0);
+            clip_e = ps_frame.view_proj * vec4f(o + w * reach, 1.0);
+        }
+        // Clip the screen segment to the viewport: steps outside it would read
+        // nothing, so all S steps go to the part that can hit stored triangles.
+        let s1 = s0 + (to_pixel(clip_e, fsize) - s0) * ps_clip_to_rect(s0, to_pixel(clip_e, fsize), fsize);
+        // Never more steps than texels on the segment: extra ones would refetch.
+        let len_px = length(s1 - s0);
+        let n_steps = min(steps, u32(ceil(len_px)) + 1u);
+        let jitter = ps_unit(ps_pcg(h + i * 0x68bc21ebu));
+        var last_id = own_id;
+        for (var k = 0u; k < n_steps; k++) {
+            let f = (f32(k) + jitter) / f32(n_steps);
+            let at = vec2i(floor(mix(s0, s1, f)));
+            if (!ps_in_bounds(at, size)) {
+                break;  // left the screen: nothing more is known along this direction
+            }
+            let tri = ps_load_triangle(at);
+            if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
+                continue;  // empty texel, or the triangle just tested, or our own
+            }
+            last_id = tri.id;
+            let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
+            if (t > 0.0) {
+                occlusion += hit_weight(t, r);
+                break;
+            }
+        }
+    }
+    let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
+    textureStore(out_ao, texel, vec4f(ao));
+}

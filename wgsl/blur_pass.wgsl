@@ -1,0 +1,53 @@
+// Blur pass (compute): separable, depth- and normal-aware (a cross-bilateral
+// filter): a neighbour counts by a Gaussian of its pixel distance, times
+// exp(-(dz / (sigma * z))^2) for its relative depth difference, times
+// max(0, n . n')^power. Run twice, along x then y (AXIS).
+//! include "lib_frame.wgsl"
+//! include "lib_camera.wgsl"
+
+override AXIS: u32 = 0u;
+
+@group(0) @binding(21) var in_normal: texture_2d<f32>;
+@group(0) @binding(31) var in_ao: texture_2d<f32>;
+@group(0) @binding(32) var out_ao: texture_storage_2d<r32float, write>;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    let centre = textureLoad(in_ao, texel, 0).x;
+    let nz = textureLoad(in_normal, texel, 0);
+    if (nz.w <= 0.0) {
+        textureStore(out_ao, texel, vec4f(centre));
+        return;
+    }
+    let radius = i32(ps_frame.blur_radius);
+    let sigma_px = max(f32(radius) * 0.5, 0.5);
+    let step = select(vec2i(0, 1), vec2i(1, 0), AXIS == 0u);
+    var sum = 0.0;
+    var weight = 0.0;
+    for (var k = -radius; k <= radius; k++) {
+        let at = texel + step * k;
+        if (!ps_in_bounds(at, size)) {
+            continue;
+        }
+        let tap = textureLoad(in_normal, at, 0);
+        if (tap.w <= 0.0) {
+            continue;
+        }
+        let dz = (tap.w - nz.w) / (ps_frame.blur_depth_sigma * nz.w);
+        let fk = f32(k) / sigma_px;
+        // pow(0, y) is undefined in WGSL (exp2(y * log2(0))): handle 0 apart.
+        let agree = dot(tap.xyz, nz.xyz);
+        let power = ps_frame.blur_normal_power;
+        let nw = select(select(0.0, pow(agree, power), agree > 0.0), 1.0, power == 0.0);
+        let wgt = exp(-0.5 * fk * fk - dz * dz) * nw;
+        sum += wgt * textureLoad(in_ao, at, 0).x;
+        weight += wgt;
+    }
+    // The centre tap always has weight 1 (dz = 0, n . n = 1), so weight > 0.
+    textureStore(out_ao, texel, vec4f(select(centre, sum / weight, weight > 0.0)));
+}

@@ -1,0 +1,86 @@
+// Composite pass (compute): the picture. "final" is the AO times a simple
+// diffuse shading (ambient + Lambert), sRGB-encoded; the debug views show one
+// buffer each. Only what the view reads is bound (defines, not branches).
+//! include "lib_frame.wgsl"
+//! include "lib_sampling.wgsl"
+//!if READS_TRIANGLES
+//! include "storage_{STORAGE}.wgsl"
+//!endif
+
+//!if READS_NORMAL
+@group(0) @binding(21) var in_normal: texture_2d<f32>;
+//!endif
+//!if READS_AO
+@group(0) @binding(33) var in_ao: texture_2d<f32>;
+//!endif
+@group(0) @binding(40) var out_color: texture_storage_2d<rgba8unorm, write>;
+
+fn srgb_encode(c: vec3f) -> vec3f {
+    let lo = c * 12.92;
+    let hi = 1.055 * pow(max(c, vec3f(1e-8)), vec3f(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, c <= vec3f(0.0031308));
+}
+
+fn background(texel: vec2i) -> vec3f {
+    let v = f32(texel.y) / f32(ps_frame.size.y);
+    return mix(vec3f(0.78, 0.82, 0.88), vec3f(0.52, 0.56, 0.62), v);
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    var color = vec3f(0.0);
+//!if READS_NORMAL
+    let nz = textureLoad(in_normal, texel, 0);
+    let covered = nz.w > 0.0;
+//!endif
+//!if READS_AO
+    let ao = textureLoad(in_ao, texel, 0).x;
+//!endif
+//!if VIEW_FINAL
+    if (covered) {
+//!if SHADING
+        let lambert = max(dot(nz.xyz, ps_frame.light_dir.xyz), 0.0);
+        var shade = ps_frame.ambient + (1.0 - ps_frame.ambient) * lambert;
+//!else
+        var shade = 1.0;
+//!endif
+//!if READS_AO
+        shade *= ao;
+//!endif
+        color = srgb_encode(vec3f(0.9) * shade);
+    } else {
+        color = background(texel);
+    }
+//!endif
+//!if VIEW_AO
+    color = vec3f(select(1.0, ao, covered));
+//!endif
+//!if VIEW_NORMAL
+    color = select(vec3f(0.0), nz.xyz * 0.5 + 0.5, covered);
+//!endif
+//!if VIEW_DEPTH
+    let span = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
+    color = vec3f(select(0.0, 1.0 - clamp((nz.w - ps_frame.depth_lo) / span, 0.0, 1.0), covered));
+//!endif
+//!if VIEW_IDS
+    let tri = ps_load_triangle(texel);
+    if (tri.id != 0u) {
+        let hsh = ps_pcg(tri.id);
+        color = vec3f(f32(hsh & 255u), f32((hsh >> 8u) & 255u), f32((hsh >> 16u) & 255u)) / 255.0;
+    }
+//!endif
+//!if VIEW_VERTEX
+    // Like the thesis' figure 3.4: the stored vertex as a colour in the packing box.
+    let tri = ps_load_triangle(texel);
+    if (tri.id != 0u) {
+        let v = array<vec3f, 3>(tri.v0, tri.v1, tri.v2)[{VERTEX_INDEX}];
+        color = clamp((v - ps_frame.box_min.xyz) * ps_frame.box_inv_extent.xyz, vec3f(0.0), vec3f(1.0));
+    }
+//!endif
+    textureStore(out_color, texel, vec4f(color, 1.0));
+}

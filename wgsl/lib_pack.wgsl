@@ -1,0 +1,46 @@
+// Packing of a vertex into one 32-bit word: k bits per axis (thesis section 3.2.1,
+// figure 3.3: x in the high bits, then y, then z), quantized in a box that holds
+// every vertex of the scene (not the view frustum: vertices of visible triangles
+// often lie off-screen). Round-to-nearest with 2^k - 1 levels is exact at 0 and 1
+// and unbiased (robustness.md, "Quantization to k bits"). The numpy mirror is
+// wgpu_psrao/packing.py.
+//! include "lib_math.wgsl"
+
+// Shifts are taken modulo 32 in WGSL: (1 << 32) - 1 would be 0.
+fn ps_field_mask(k: u32) -> u32 {
+    return select((1u << k) - 1u, 0xffffffffu, k >= 32u);
+}
+
+// x in box units: NaN -> 0, clamps to [0, 1], rounds to nearest of 2^k - 1 levels.
+fn ps_quantize(x: f32, k: u32) -> u32 {
+    let mask = ps_field_mask(k);
+    var xc = clamp(x, 0.0, 1.0);
+    if (!ps_is_finite(x)) {
+        // +Inf -> 1, -Inf and NaN -> 0 (decided by bits: min/max may misbehave on NaN)
+        let bits = bitcast<u32>(x);
+        xc = select(0.0, 1.0, bits == 0x7f800000u);
+    }
+    // f32(mask) rounds up to 2^k for k > 24; the min keeps the field in range.
+    return min(u32(floor(0.5 + f32(mask) * xc)), mask);
+}
+
+fn ps_dequantize(q: u32, k: u32) -> f32 {
+    return f32(q) / f32(ps_field_mask(k));
+}
+
+fn ps_pack_vertex(p: vec3f, box_min: vec3f, inv_extent: vec3f, bits: vec3u) -> u32 {
+    let u = (p - box_min) * inv_extent;
+    let qx = ps_quantize(u.x, bits.x);
+    let qy = ps_quantize(u.y, bits.y);
+    let qz = ps_quantize(u.z, bits.z);
+    // bits.y + bits.z <= 31 because every field has at least one bit.
+    return (qx << (bits.y + bits.z)) | (qy << bits.z) | qz;
+}
+
+fn ps_unpack_vertex(w: u32, box_min: vec3f, extent: vec3f, bits: vec3u) -> vec3f {
+    let qz = w & ps_field_mask(bits.z);
+    let qy = (w >> bits.z) & ps_field_mask(bits.y);
+    let qx = (w >> (bits.y + bits.z)) & ps_field_mask(bits.x);
+    let u = vec3f(ps_dequantize(qx, bits.x), ps_dequantize(qy, bits.y), ps_dequantize(qz, bits.z));
+    return box_min + extent * u;
+}

@@ -1,0 +1,23 @@
+// Triangle storage "packed": one rgba32uint texel per pixel, one 32-bit word per
+// vertex (k bits per axis, lib_pack.wgsl) and the triangle id + 1 in the fourth word.
+//! include "lib_frame.wgsl"
+//! include "lib_pack.wgsl"
+//! include "lib_tri.wgsl"
+
+@group(0) @binding(10) var ps_tri_packed: texture_2d<u32>;
+
+fn ps_load_triangle(texel: vec2i) -> PsTri {
+    let w = textureLoad(ps_tri_packed, texel, 0);
+    if (w.w == 0u) {
+        return ps_empty_tri();
+    }
+    let lo = ps_frame.box_min.xyz;
+    let ext = ps_frame.box_extent.xyz;
+    let bits = ps_frame.bits.xyz;
+    return PsTri(
+        ps_unpack_vertex(w.x, lo, ext, bits),
+        ps_unpack_vertex(w.y, lo, ext, bits),
+        ps_unpack_vertex(w.z, lo, ext, bits),
+        w.w,
+    );
+}

@@ -42,6 +42,7 @@ class FramePlan:
     composite: bool
     view: str
     falloff: str
+    method: str = "psrao"
 
     @property
     def ao_final(self) -> str:
@@ -97,4 +98,5 @@ def make_plan(
         composite=image,
         view=view,
         falloff=settings.falloff,
+        method=settings.method,
     )

@@ -17,7 +17,7 @@ from .camera import Camera
 from .errors import DeviceError, InputError, culprit
 from .frame import TEXTURES, FramePlan, make_plan
 from .gpu import GpuContext, ResourceTracker, get_context
-from .passes import AoPass, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
+from .passes import AO_PASSES, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
 from .passes.base import layout_entry
 from .scene import Scene
 from .settings import Settings
@@ -56,15 +56,9 @@ class Renderer:
         self.res = ResourceTracker(self.device)
         self.passes: dict[str, Pass] = {
             p.name: p
-            for p in (
-                TrianglePass(),
-                SurfacePass(),
-                AoPass(),
-                BlurPass(0),
-                BlurPass(1),
-                CompositePass(),
-            )
+            for p in (TrianglePass(), SurfacePass(), BlurPass(0), BlurPass(1), CompositePass())
         }
+        self.ao_passes: dict[str, Pass] = {name: cls() for name, cls in AO_PASSES.items()}
         self._modules: dict[tuple, object] = {}
         self._layouts: dict[tuple, object] = {}
         self._pipelines: dict[tuple, object] = {}
@@ -306,7 +300,7 @@ class Renderer:
     def _signature(self, name: str, plan: FramePlan, s: Settings, upstream: tuple) -> tuple:
         if not hasattr(self, "_signature_cache"):
             self._signature_cache: dict[str, tuple] = {}
-        stage = self.passes[name].stage
+        stage = self.pass_for(name, plan).stage
         if name == "triangle":
             bits = s.bits if plan.storage == "packed" else None
             sig = (
@@ -323,6 +317,10 @@ class Renderer:
             sig = (upstream, s.stage_key(stage), plan.storage)
         self._signature_cache[name] = sig
         return sig
+
+    def pass_for(self, name: str, plan: FramePlan) -> Pass:
+        """The pass object for a plan's pass name (the AO pass depends on the method)."""
+        return self.ao_passes[plan.method] if name == "ao" else self.passes[name]
 
     def _wait_idle(self) -> None:
         # wgpu-py 0.32's on_submitted_work_done_sync fails (a cffi callback
@@ -342,10 +340,9 @@ class Renderer:
                     "beginning_of_pass_write_index": 2 * i,
                     "end_of_pass_write_index": 2 * i + 1,
                 }
-            _device_call(
-                lambda enc=enc, tw=tw, name=name: self.passes[name].encode(self, plan, enc, tw),
-                name,
-            )
+            p = self.pass_for(name, plan)
+            p.prepare(self, plan)
+            _device_call(lambda enc=enc, tw=tw, p=p: p.encode(self, plan, enc, tw), name)
             cmd = _device_call(enc.finish, name)
             t0 = time.perf_counter()
             q.submit([cmd])

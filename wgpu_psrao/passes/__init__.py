@@ -20,7 +20,12 @@ from .occlusion import AoPass
 from .surface import SurfacePass
 from .triangle import TrianglePass
 
+# The AO pass of each method (settings.METHODS); every one reads the same first
+# passes (triangle, surface) and writes the "ao" texture.
+AO_PASSES: dict[str, type[Pass]] = {"psrao": AoPass}
+
 __all__ = [
+    "AO_PASSES",
     "AoPass",
     "Binding",
     "BlurPass",

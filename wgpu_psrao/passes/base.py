@@ -85,6 +85,9 @@ class Pass:
             tuple(sorted(self.constants(plan).items())),
         )
 
+    def prepare(self, r: Renderer, plan: FramePlan) -> None:
+        """Create what this pass alone needs (e.g. a BVH) through ``r.res``; cached there."""
+
     def encode(self, r: Renderer, plan: FramePlan, encoder, timestamp_writes) -> None:
         raise NotImplementedError
 

@@ -67,6 +67,7 @@ class Renderer:
         self._signatures: dict[str, tuple] = {}
         self._textures_size: tuple[int, int] | None = None
         self._uniform_bytes = b""
+        self.last_timestamps_ms: dict[str, float] = {}
         self._geometry_version = 0
         self._uploaded_eye: tuple | None = None
         self.res.buffer("frame", FRAME_PARAMS.dtype.itemsize, _usage("UNIFORM", "COPY_DST"))
@@ -355,12 +356,17 @@ class Renderer:
         q.submit([enc.finish()])
         ticks = np.frombuffer(q.read_buffer(self.res.get("timestamps")), dtype=np.uint64)
         # wgpu-py has no wrapper for the timestamp period; it is 1 ns on lavapipe and
-        # on the Vulkan drivers measured (see docs/timing.md for the check).
-        timings = {
+        # on the Vulkan drivers measured.
+        stamps = {
             name: float(max(int(ticks[2 * i + 1]) - int(ticks[2 * i]), 0)) / 1e6
             for i, name in enumerate(names)
         }
-        return timings, wall, "timestamp"
+        self.last_timestamps_ms = stamps
+        if self.ctx.summary()["adapter_type"] == "CPU":
+            # lavapipe's timestamps were measured to miss most of a pass's work
+            # (0.007 ms for an AO pass whose submit+wait took 527 ms): use the wall clock.
+            return dict(wall), wall, "wall"
+        return stamps, wall, "timestamp"
 
     # ---------------------------------------------------------------- readback
     def read_texture(self, name: str) -> np.ndarray:

@@ -1,0 +1,205 @@
+"""The command line: ``psrao render | reference | bench | gui``.
+
+Flags for render settings are generated from :class:`~wgpu_psrao.settings.Settings`
+(one description per setting). Bad input ends with exit status 2 and one line
+naming the culprit; device problems with status 3; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+import warnings
+
+from .errors import InputError, PsraoError
+from .settings import Settings
+
+# subcommand -> module providing add_arguments(parser) and run(args) -> int
+SUBCOMMANDS = {
+    "render": ("wgpu_psrao.cli", "render a scene to a PNG, optionally export buffers"),
+    "reference": ("wgpu_psrao.reference_cli", "ray-traced ground truth (Embree) for a render"),
+    "bench": ("wgpu_psrao.bench", "the accuracy-versus-time trade-off report"),
+    "gui": ("wgpu_psrao.app.gui", "the desktop tuning inspector"),
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises instead of printing usage and exiting."""
+
+    def error(self, message: str):
+        raise InputError(message)
+
+
+def add_settings_arguments(parser: argparse.ArgumentParser) -> None:
+    """One flag per setting, with help from the settings description."""
+    for f in Settings.fields():
+        meta = f.metadata
+        flag = Settings.flag_of(f.name)
+        rng = ""
+        if meta["choices"]:
+            rng = "|".join(meta["choices"])
+        elif meta["lo"] is not None:
+            rng = f"{meta['lo']:g}..{meta['hi']:g}"
+        units = f" {meta['units']}" if meta["units"] else ""
+        default = ",".join(map(str, f.default)) if isinstance(f.default, tuple) else f.default
+        text = f"{meta['help']} [{rng}{units}; default {default}]".replace("%", "%%")
+        if isinstance(f.default, bool):
+            parser.add_argument(
+                flag, dest=f.name, action=argparse.BooleanOptionalAction, default=None, help=text
+            )
+        else:
+            parser.add_argument(flag, dest=f.name, default=None, metavar=f.name.upper(), help=text)
+    parser.add_argument(
+        "--settings",
+        dest="settings_file",
+        metavar="FILE",
+        help="settings TOML (as saved by the GUI)",
+    )
+
+
+def settings_from_args(args: argparse.Namespace, base: Settings) -> Settings:
+    """``base`` <- --settings FILE <- explicit flags, each validated and named in errors."""
+    s = base
+    if getattr(args, "settings_file", None):
+        s = Settings.from_toml(args.settings_file, base=s)
+    changes = {}
+    for f in Settings.fields():
+        raw = getattr(args, f.name, None)
+        if raw is None:
+            continue
+        changes[f.name] = _parse_flag_value(f, raw)
+    return s.replace(_source="flags", **changes) if changes else s
+
+
+def _parse_flag_value(f, raw):
+    if isinstance(raw, bool) or isinstance(f.default, tuple | str):
+        return raw
+    flag = Settings.flag_of(f.name)
+    try:
+        if isinstance(f.default, int):
+            return int(raw, 0) if raw.strip().lower().startswith("0x") else int(raw)
+        return float(raw)
+    except ValueError:
+        kind = "an integer" if isinstance(f.default, int) else "a number"
+        raise InputError(f"{flag}: must be {kind} (got {raw!r})") from None
+
+
+def load_scene_arg(path: str | None):
+    from .scene import load_scene
+
+    return load_scene(path)
+
+
+# ---------------------------------------------------------------------- render
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "scene", nargs="?", help="scene TOML or mesh file (default: the bundled scene)"
+    )
+    parser.add_argument("-o", "--output", metavar="OUT.png", help="PNG of the chosen view")
+    parser.add_argument(
+        "--export",
+        metavar="DIR",
+        help="write ao.npy, mask.npy, position.npy, normal.npy, meta.json",
+    )
+    add_settings_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .export import (
+        atomic_write_bytes,
+        check_output_dir,
+        check_output_path,
+        export_files,
+        png_bytes,
+        write_directory,
+    )
+    from .renderer import Renderer
+
+    if not args.output and not args.export:
+        raise InputError("-o/--output: give an output PNG (or --export DIR)")
+    out = check_output_path(args.output, "-o", ".png") if args.output else None
+    export_dir = check_output_dir(args.export, "--export") if args.export else None
+    scene = load_scene_arg(args.scene)
+    settings = settings_from_args(args, scene.render_settings())
+    outputs = (("image",) if out else ()) + (("ao", "surface") if export_dir else ())
+
+    t0 = time.perf_counter()
+    renderer = Renderer(scene, settings)
+    frame = renderer.render(outputs=outputs)
+    files = export_files(renderer, frame, settings) if export_dir else {}
+    png = png_bytes(renderer.image()) if out else None
+    # Everything is computed before anything is written.
+    if out:
+        atomic_write_bytes(out, png)
+        print(f"wrote {out}")
+    if export_dir:
+        write_directory(export_dir, files)
+        print(f"exported {', '.join(files)} to {export_dir}")
+    _print_timings(renderer, frame, settings, time.perf_counter() - t0)
+    return 0
+
+
+def _print_timings(renderer, frame, settings, seconds: float) -> None:
+    w, h = settings.width, settings.height
+    print(
+        f"{renderer.scene.source}: {renderer.triangle_count} triangles, {w}x{h}, "
+        f"{settings.method}/{frame.plan.storage}, "
+        f"{settings.samples} samples x {settings.steps} steps, "
+        f"on {renderer.ctx.describe()}"
+    )
+    for name in frame.passes:
+        print(f"  {name:<10} {frame.timings_ms[name]:9.2f} ms")
+    total = sum(frame.timings_ms.values())
+    print(
+        f"  {'sum':<10} {total:9.2f} ms "
+        f"({frame.timing_method}; first frame, includes shader compilation)"
+    )
+    print(f"  total {seconds:.2f} s including start-up")
+
+
+# ------------------------------------------------------------------------ main
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="psrao", description="Ambient occlusion from a partial scene representation."
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, (module, help_text) in SUBCOMMANDS.items():
+        try:
+            mod = importlib.import_module(module)
+        except ImportError:
+            continue  # an optional part that is not installed
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    warnings.simplefilter("default")
+    formatwarning = warnings.formatwarning
+    warnings.formatwarning = lambda m, c, *a, **k: f"warning: {m}\n"  # one line, no source
+    try:
+        parser = build_parser()
+        if not argv:
+            parser.print_help()
+            return 2
+        args = parser.parse_args(argv)
+        if not getattr(args, "_run", None):
+            parser.print_help()
+            return 2
+        return args._run(args)
+    except PsraoError as e:
+        print(f"psrao: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("psrao: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        warnings.formatwarning = formatwarning
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+"""Atomic output: every file is written to a temporary sibling and renamed into place.
+
+A failing run never leaves a partial file and never changes an existing one.
+An export directory is assembled in a temporary sibling directory and its
+files are moved in only once all of them were written.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .errors import culprit
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise culprit(str(p), "is a directory, expected a file name")
+    if not parent.is_dir():
+        raise culprit(str(p), f"directory {parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, p)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise culprit(str(p), f"cannot write ({e.strerror})") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def png_bytes(rgba: np.ndarray) -> bytes:
+    import imageio.v3 as iio
+
+    return iio.imwrite("<bytes>", np.ascontiguousarray(rgba), extension=".png")
+
+
+def npy_bytes(arr: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, arr, allow_pickle=False)
+    return buf.getvalue()
+
+
+def check_output_path(path: str | Path, flag: str, suffix: str | None = None) -> Path:
+    """Validate an output file path before any work is done."""
+    p = Path(path)
+    if suffix and p.suffix.lower() != suffix:
+        raise culprit(f"{flag} {p}", f"must end in {suffix}")
+    if p.is_dir():
+        raise culprit(f"{flag} {p}", "is a directory, expected a file name")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise culprit(f"{flag} {p}", f"directory {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise culprit(f"{flag} {p}", f"directory {parent} is not writable")
+    return p
+
+
+def check_output_dir(path: str | Path, flag: str) -> Path:
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise culprit(f"{flag} {p}", "exists and is not a directory")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise culprit(f"{flag} {p}", f"parent directory {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise culprit(f"{flag} {p}", f"directory {parent} is not writable")
+    return p
+
+
+def write_directory(out_dir: str | Path, files: dict[str, bytes]) -> list[Path]:
+    """Write ``files`` into ``out_dir`` all or nothing (staged in a sibling temp dir)."""
+    out = Path(out_dir)
+    parent = out.parent if str(out.parent) else Path(".")
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    try:
+        for name, data in files.items():
+            with open(stage / name, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+        out.mkdir(exist_ok=True)
+        written = []
+        for name in files:
+            os.replace(stage / name, out / name)
+            written.append(out / name)
+        return written
+    except OSError as e:
+        raise culprit(str(out), f"cannot write ({e.strerror})") from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def export_files(renderer, frame, settings) -> dict[str, bytes]:
+    """The files of ``render --export``: ao.npy (+ ao_blurred.npy), mask.npy,
+    position.npy, normal.npy, meta.json."""
+    mask, position, normal = renderer.surface()
+    files = {"ao.npy": npy_bytes(renderer.ao().astype(np.float32))}
+    if frame.plan.blur:
+        files["ao_blurred.npy"] = npy_bytes(renderer.ao(blurred=True).astype(np.float32))
+    files["mask.npy"] = npy_bytes(mask)
+    files["position.npy"] = npy_bytes(position)
+    files["normal.npy"] = npy_bytes(normal)
+    files["meta.json"] = json.dumps(metadata(renderer, frame, settings), indent=2).encode()
+    return files
+
+
+def metadata(renderer, frame, settings) -> dict:
+    cam = renderer.camera
+    w, h = settings.width, settings.height
+    params = renderer.frame_params(settings)
+    near = float(params["near"])
+    rel = renderer._positions64 - np.asarray(cam.eye)
+    far = float(np.linalg.norm(rel, axis=1).max()) * 1.01
+    return {
+        "width": w,
+        "height": h,
+        "scene": renderer.scene.source,
+        "camera": cam.as_dict(),
+        "view_matrix": cam.view_matrix().tolist(),
+        "projection_matrix": cam.projection(w / h, near, far).tolist(),
+        "projection_convention": "WebGPU clip z in [0, 1], reverse-Z (near -> 1), "
+        "right-handed view space looking down -z",
+        "settings": settings.as_dict(),
+        "effects": list(renderer.scene.effects),
+        "passes": frame.passes,
+        "timings_ms": frame.timings_ms,
+        "wall_ms": frame.wall_ms,
+        "timing_method": frame.timing_method,
+        "frame_ms": frame.frame_ms,
+        "self_offset": float(params["self_offset"]),
+        "packing_box": {
+            "min_camera_relative": params["box_min"][:3].tolist(),
+            "extent": params["box_extent"][:3].tolist(),
+        },
+        "triangle_count": renderer.triangle_count,
+        "gpu_memory_bytes": frame.gpu_memory_bytes,
+        "gpu_memory_total_bytes": sum(frame.gpu_memory_bytes.values()),
+        "adapter": renderer.ctx.summary(),
+    }

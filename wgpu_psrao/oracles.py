@@ -25,6 +25,7 @@ __all__ = [
     "quad_grid_triangles",
     "v_groove_face",
     "v_groove_occlusion",
+    "v_groove_occlusion_finite",
     "v_groove_triangles",
 ]
 
@@ -216,3 +217,46 @@ def v_groove_triangles(alpha, length, depth, divisions: int = 4) -> np.ndarray:
             eu, ev = ev, eu  # wind so the right-hand normal points into the groove
         faces.append(quad_grid_triangles(zlo, eu, ev, divisions))
     return np.concatenate(faces, axis=0)
+
+
+def v_groove_occlusion_finite(alpha, s, z, radius, length, depth, grid: int = 1024) -> np.ndarray:
+    """Occlusion at points of the x <= 0 face of :func:`v_groove_triangles` for a finite
+    radius and finite faces, by deterministic quadrature (float64).
+
+    The faces are planes, so the only occluder of a point on one face is the other
+    face: a direction occludes when it meets the far face within ``radius`` and
+    inside its extent. Directions are the midpoints of a ``grid`` x ``grid`` grid
+    mapped to cosine-weighted directions by the concentric map (measure preserving),
+    so the occlusion is the fraction of occluded cells; the error is about 2 / grid.
+    As radius, length and depth grow this tends to :func:`v_groove_occlusion`.
+    """
+    a = float(alpha)
+    slant = float(depth) / np.cos(0.5 * a)
+    dir_a, n_a = v_groove_face(a, -1)
+    dir_b, n_b = v_groove_face(a, +1)
+    # cosine-weighted directions around n_a
+    u = (np.arange(grid) + 0.5) / grid
+    ux, uy = np.meshgrid(2 * u - 1, 2 * u - 1, indexing="ij")
+    ux, uy = ux.ravel(), uy.ravel()
+    big = np.abs(ux) > np.abs(uy)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(big, ux, uy)
+        phi = np.where(big, np.pi / 4 * uy / ux, np.pi / 2 - np.pi / 4 * ux / uy)
+    lx, ly = r * np.cos(phi), r * np.sin(phi)
+    lz = np.sqrt(np.maximum(0.0, 1.0 - lx * lx - ly * ly))
+    t_axis = np.array([0.0, 0.0, 1.0])
+    b_axis = np.cross(n_a, t_axis)
+    w = lx[:, None] * t_axis + ly[:, None] * b_axis + lz[:, None] * n_a
+    wn = w @ n_b
+    s_arr, z_arr = np.broadcast_arrays(np.asarray(s, dtype=np.float64), np.asarray(z, dtype=np.float64))
+    out = np.empty(s_arr.shape)
+    for idx in np.ndindex(s_arr.shape):
+        p = s_arr[idx] * dir_a + np.array([0.0, 0.0, z_arr[idx]])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = -(p @ n_b) / wn
+        ok = (wn < 0) & (t > 0) & (t <= radius)
+        q = p + w * np.where(ok, t, 0.0)[:, None]
+        sb = q @ dir_b
+        ok &= (sb >= 0) & (sb <= slant) & (np.abs(q[:, 2]) <= 0.5 * float(length))
+        out[idx] = ok.mean()
+    return out

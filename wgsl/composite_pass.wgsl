@@ -1,5 +1,5 @@
 // Composite pass (compute): the picture. "final" is the AO times a simple
-// diffuse shading (ambient + Lambert), sRGB-encoded; the debug views show one
+// diffuse shading (ambient + Lambert); the debug views show one
 // buffer each. Only what the view reads is bound (defines, not branches).
 //! include "lib_frame.wgsl"
 //! include "lib_sampling.wgsl"
@@ -14,12 +14,6 @@
 @group(0) @binding(33) var in_ao: texture_2d<f32>;
 //!endif
 @group(0) @binding(40) var out_color: texture_storage_2d<rgba8unorm, write>;
-
-fn srgb_encode(c: vec3f) -> vec3f {
-    let lo = c * 12.92;
-    let hi = 1.055 * pow(max(c, vec3f(1e-8)), vec3f(1.0 / 2.4)) - 0.055;
-    return select(hi, lo, c <= vec3f(0.0031308));
-}
 
 fn background(texel: vec2i) -> vec3f {
     let v = f32(texel.y) / f32(ps_frame.size.y);
@@ -52,7 +46,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if READS_AO
         shade *= ao;
 //!endif
-        color = srgb_encode(vec3f(0.9) * shade);
+        // Display values, not sRGB-encoded: AO reads as it is computed.
+        color = vec3f(0.92) * shade;
     } else {
         color = background(texel);
     }

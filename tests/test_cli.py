@@ -1,0 +1,120 @@
+"""The command line: outputs, export layout, and bad input (exit 2, one line, nothing written)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wgpu_psrao.cli import main
+
+SMALL = ["--width", "64", "--height", "48", "--samples", "4", "--steps", "4"]
+
+
+@pytest.mark.gpu
+def test_render_writes_png_and_exact_export(tmp_path, capsys):
+    out, exp = tmp_path / "a.png", tmp_path / "exp"
+    assert main(["render", "-o", str(out), "--export", str(exp), *SMALL]) == 0
+    text = capsys.readouterr().out
+    assert str(out) in text and "ao" in text and " ms" in text
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    names = sorted(p.name for p in exp.iterdir())
+    assert names == sorted(["ao.npy", "ao_blurred.npy", "mask.npy", "position.npy", "normal.npy", "meta.json"])
+    ao, mask = np.load(exp / "ao.npy"), np.load(exp / "mask.npy")
+    pos, nrm = np.load(exp / "position.npy"), np.load(exp / "normal.npy")
+    assert ao.shape == (48, 64) and ao.dtype == np.float32
+    assert mask.dtype == np.bool_ and pos.shape == (48, 64, 3) and pos.dtype == np.float32
+    assert 0.0 <= ao.min() and ao.max() <= 1.0
+    assert np.allclose(np.linalg.norm(nrm[mask], axis=-1), 1.0, atol=1e-5)
+    meta = json.loads((exp / "meta.json").read_text())
+    for key in ("width", "height", "camera", "view_matrix", "projection_matrix", "settings", "timings_ms"):
+        assert key in meta
+    assert set(meta["timings_ms"]) == {"triangle", "surface", "ao", "blur_x", "blur_y", "composite"}
+    assert meta["triangle_count"] > 1000 and meta["settings"]["samples"] == 4
+    assert meta["adapter"]["backend_type"]
+    # the camera in meta reproduces the exported positions: they face the camera
+    eye = np.array(meta["camera"]["eye"])
+    assert np.all(np.sum((pos[mask] - eye) * nrm[mask], axis=-1) < 0)
+
+
+@pytest.mark.gpu
+def test_export_without_blur_has_no_blurred_file(tmp_path):
+    exp = tmp_path / "exp"
+    assert main(["render", "--export", str(exp), "--no-blur", *SMALL]) == 0
+    assert not (exp / "ao_blurred.npy").exists() and (exp / "ao.npy").exists()
+
+
+@pytest.mark.parametrize(
+    "args, culprit",
+    [
+        (["--samples", "0"], "--samples"),
+        (["--samples", "abc"], "--samples"),
+        (["--bits", "20,10,10"], "--bits"),
+        (["--bits", "0,16,16"], "--bits"),
+        (["--bits", "11,11"], "--bits"),
+        (["--radius", "-1"], "--radius"),
+        (["--radius", "nan"], "--radius"),
+        (["--storage", "half"], "--storage"),
+        (["--falloff", "cubic"], "--falloff"),
+        (["--view", "colour"], "--view"),
+        (["--width", "0"], "--width"),
+        (["--frobnicate"], "frobnicate"),
+    ],
+)
+def test_bad_flags_exit_2_and_keep_existing_output(tmp_path, capsys, args, culprit):
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"precious")
+    assert main(["render", "-o", str(out), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and culprit in err[0], err
+    assert out.read_bytes() == b"precious"
+
+
+@pytest.mark.parametrize(
+    "content, culprit",
+    [
+        ("[camera\n", "TOML syntax"),
+        ("[camera]\neye=[0,0,0]\ntarget=[0,0,0]\n[[mesh]]\nprimitive='box'\n", "target"),
+        ("[camera]\nfov_y = 200\n[[mesh]]\nprimitive='box'\n", "fov_y"),
+        ("[camera]\nup=[0,0,-1]\neye=[0,0,3]\n[[mesh]]\nprimitive='box'\n", "up"),
+        ("[camera]\n[[mesh]]\nprimitive='box'\ncolour=1\n", "colour"),
+        ("[camera]\n[[mesh]]\nprimitive='blob'\n", "primitive"),
+        ("[camera]\n[[mesh]]\npath='missing.obj'\n", "file not found"),
+        ("[camera]\nbogus=1\n[[mesh]]\nprimitive='box'\n", "bogus"),
+        ("[camera]\n", "mesh"),
+        ("effects=['glow']\n[camera]\n[[mesh]]\nprimitive='box'\n", "glow"),
+        ("[settings]\nsamples=-3\n[camera]\n[[mesh]]\nprimitive='box'\n", "samples"),
+    ],
+)
+def test_bad_scene_exit_2(tmp_path, capsys, content, culprit):
+    scene = tmp_path / "s.toml"
+    scene.write_text(content)
+    assert main(["render", str(scene), "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and culprit in err[0] and "s.toml" in err[0], err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_bad_output_paths(tmp_path, capsys):
+    assert main(["render", "-o", str(tmp_path / "nodir" / "x.png")]) == 2
+    assert main(["render", "-o", str(tmp_path / "x.jpg")]) == 2
+    assert main(["render", "-o", str(tmp_path)]) == 2
+    assert main(["render"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 4 and all(line.startswith("psrao: error:") for line in lines)
+
+
+@pytest.mark.gpu
+def test_module_entry_point(tmp_path):
+    out = tmp_path / "m.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "wgpu_psrao", "render", "-o", str(out), *SMALL],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert out.exists() and "Traceback" not in proc.stderr

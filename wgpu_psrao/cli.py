@@ -103,6 +103,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="write ao.npy, mask.npy, position.npy, normal.npy, meta.json",
     )
+    parser.add_argument(
+        "--frames",
+        default="1",
+        metavar="N",
+        help="render N whole frames and report each pass's median and range over frames 2..N "
+        "(the first includes shader compilation) [1..1000; default 1]",
+    )
     add_settings_arguments(parser)
 
 
@@ -124,10 +131,17 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene_arg(args.scene)
     settings = settings_from_args(args, scene.render_settings())
     outputs = (("image",) if out else ()) + (("ao", "surface") if export_dir else ())
+    frames = _int_flag(args.frames, "--frames", 1, 1000)
 
     t0 = time.perf_counter()
     renderer = Renderer(scene, settings)
     frame = renderer.render(outputs=outputs)
+    history = [frame]
+    for _ in range(frames - 1):
+        renderer.invalidate()
+        history.append(renderer.render(outputs=outputs))
+    if frames > 1:
+        frame = _median_frame(history[1:])
     files = export_files(renderer, frame, settings) if export_dir else {}
     png = png_bytes(renderer.image()) if out else None
     # Everything is computed before anything is written.
@@ -141,6 +155,36 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _int_flag(raw: str, flag: str, lo: int, hi: int) -> int:
+    try:
+        value = int(raw)
+    except ValueError:
+        raise InputError(f"{flag}: must be an integer (got {raw!r})") from None
+    if not lo <= value <= hi:
+        raise InputError(f"{flag}: must be in [{lo}, {hi}] (got {value})")
+    return value
+
+
+def _median_frame(frames):
+    """The last frame, with per-pass medians and ranges over ``frames``."""
+    import statistics
+    from dataclasses import replace
+
+    last = frames[-1]
+    med = {n: statistics.median(f.timings_ms[n] for f in frames) for n in last.passes}
+    spread = {
+        n: (min(f.timings_ms[n] for f in frames), max(f.timings_ms[n] for f in frames))
+        for n in last.passes
+    }
+    return replace(
+        last,
+        timings_ms=med,
+        frame_ms=statistics.median(f.frame_ms for f in frames),
+        spread_ms=spread,
+        frame_count=len(frames),
+    )
+
+
 def _print_timings(renderer, frame, settings, seconds: float) -> None:
     w, h = settings.width, settings.height
     print(
@@ -149,13 +193,18 @@ def _print_timings(renderer, frame, settings, seconds: float) -> None:
         f"{settings.samples} samples x {settings.steps} steps, "
         f"on {renderer.ctx.describe()}"
     )
+    spread = frame.spread_ms
     for name in frame.passes:
-        print(f"  {name:<10} {frame.timings_ms[name]:9.2f} ms")
+        extra = f"  [{spread[name][0]:.2f} .. {spread[name][1]:.2f}]" if spread else ""
+        print(f"  {name:<10} {frame.timings_ms[name]:9.2f} ms{extra}")
     total = sum(frame.timings_ms.values())
-    print(
-        f"  {'sum':<10} {total:9.2f} ms "
-        f"({frame.timing_method}; first frame, includes shader compilation)"
+    what = (
+        f"median of {frame.frame_count} frames after a warm-up frame, [min .. max]"
+        if spread
+        else "first frame, includes shader compilation"
     )
+    print(f"  {'sum':<10} {total:9.2f} ms ({frame.timing_method}; {what})")
+    print(f"  frame      {frame.frame_ms:9.2f} ms (render call, wall clock)")
     print(f"  total {seconds:.2f} s including start-up")
 
 

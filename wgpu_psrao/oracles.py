@@ -248,7 +248,9 @@ def v_groove_occlusion_finite(alpha, s, z, radius, length, depth, grid: int = 10
     b_axis = np.cross(n_a, t_axis)
     w = lx[:, None] * t_axis + ly[:, None] * b_axis + lz[:, None] * n_a
     wn = w @ n_b
-    s_arr, z_arr = np.broadcast_arrays(np.asarray(s, dtype=np.float64), np.asarray(z, dtype=np.float64))
+    s_arr, z_arr = np.broadcast_arrays(
+        np.asarray(s, dtype=np.float64), np.asarray(z, dtype=np.float64)
+    )
     out = np.empty(s_arr.shape)
     for idx in np.ndindex(s_arr.shape):
         p = s_arr[idx] * dir_a + np.array([0.0, 0.0, z_arr[idx]])

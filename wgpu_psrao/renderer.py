@@ -45,6 +45,8 @@ class FrameResult:
     frame_ms: float  # whole render() call on the CPU clock
     timing_method: str
     gpu_memory_bytes: dict[str, int] = field(default_factory=dict)
+    spread_ms: dict[str, tuple[float, float]] | None = None  # set when aggregated
+    frame_count: int = 1
 
 
 class Renderer:
@@ -104,6 +106,10 @@ class Renderer:
         self._uploaded_eye = None
         self._geometry_version += 1
         self._bind_groups.clear()
+        self._signatures.clear()
+
+    def invalidate(self) -> None:
+        """Make the next render re-run every pass (for timing whole frames)."""
         self._signatures.clear()
 
     def set_camera(self, camera: Camera) -> None:

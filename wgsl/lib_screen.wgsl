@@ -1,0 +1,77 @@
+// Screen-space helpers shared by the peer AO passes (ssao, hbao, gtao, alchemy,
+// rtao): projection of camera-relative points to pixels, the view basis, the
+// G-buffer reads and the falloff weight. Prefix ps_ss_ (lib_screen).
+//! include "lib_frame.wgsl"
+//! include "lib_camera.wgsl"
+//! include "lib_math.wgsl"
+//! include "lib_sampling.wgsl"
+
+@group(0) @binding(20) var in_position: texture_2d<f32>;
+@group(0) @binding(21) var in_normal: texture_2d<f32>;
+@group(0) @binding(30) var out_ao: texture_storage_2d<r32float, write>;
+
+// 0: none (hard cut-off at R: the exact A(x)), 1: linear 1 - t/R,
+// 2: quadratic 1 - (t/R)^2 (the settings' falloff; HBAO's paper uses 2).
+override FALLOFF: u32 = 0u;
+
+fn ps_ss_weight(t: f32, r: f32) -> f32 {
+    if (!(t <= r)) {
+        return 0.0;
+    }
+    if (FALLOFF == 1u) {
+        return clamp(1.0 - t / r, 0.0, 1.0);
+    }
+    if (FALLOFF == 2u) {
+        let x = t / r;
+        return clamp(1.0 - x * x, 0.0, 1.0);
+    }
+    return 1.0;
+}
+
+// Unit camera basis in the camera-relative space: right, up, forward.
+fn ps_ss_right() -> vec3f { return normalize(ps_frame.ray_x.xyz); }
+fn ps_ss_up() -> vec3f { return normalize(ps_frame.ray_y.xyz); }
+fn ps_ss_forward() -> vec3f { return ps_frame.ray_z.xyz; }
+
+// Continuous pixel coordinates (y down, pixel centres at +0.5) of a
+// camera-relative point; w of the result is the clip w (> near in front).
+fn ps_ss_project(q: vec3f) -> vec3f {
+    let clip = ps_frame.view_proj * vec4f(q, 1.0);
+    let size = vec2f(ps_frame.size);
+    let ndc = clip.xy / clip.w;
+    return vec3f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y, clip.w);
+}
+
+// Pixels per world unit, at linear view depth `depth`, in the image plane.
+fn ps_ss_pixels_per_unit(depth: f32) -> f32 {
+    return 0.5 * f32(ps_frame.size.y) / (max(depth, ps_frame.near) * length(ps_frame.ray_y.xyz));
+}
+
+// The G-buffer at a texel: camera-relative point (w = 1 where covered) and
+// geometric normal (w = linear view depth).
+fn ps_ss_position(texel: vec2i) -> vec4f { return textureLoad(in_position, texel, 0); }
+fn ps_ss_normal(texel: vec2i) -> vec4f { return textureLoad(in_normal, texel, 0); }
+
+// Linear view depth of the stored surface along the eye ray through q: the ray
+// is cut with the plane of the texel's stored triangle (point + normal), which is
+// exact for flat triangles and removes the half-pixel error of comparing with the
+// texel centre's depth. Falls back to the texel centre's depth at grazing planes.
+fn ps_ss_surface_depth_along(q: vec3f, texel: vec2i) -> f32 {
+    let sp = ps_ss_position(texel);
+    let sn = ps_ss_normal(texel);
+    let dir = normalize(q);
+    let denom = dot(sn.xyz, dir);
+    let num = dot(sn.xyz, sp.xyz);
+    if (abs(denom) > 0.05) {
+        let t = num / denom;
+        if (t > 0.0 && ps_is_finite(t)) {
+            return t * dot(dir, ps_ss_forward());
+        }
+    }
+    return sn.w;
+}
+
+// Per-pixel noise shared by the peers: a hash of the pixel and the seed.
+fn ps_ss_noise(gid: vec2u) -> u32 {
+    return ps_hash3(gid.x, gid.y, ps_frame.seed);
+}

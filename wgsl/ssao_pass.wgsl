@@ -1,0 +1,63 @@
+// SSAO pass (compute): normal-oriented hemisphere SSAO with a range check, the
+// form of Crytek's SSAO (Mittring 2007, "Finding next gen: CryEngine 2") that
+// orients the kernel around the normal (Chapman 2011, "SSAO Tutorial"; the
+// "hemisphere SSAO" of LearnOpenGL). N points in the hemisphere of radius R; a
+// point is occluded when the stored surface along its eye ray is in front of it;
+// the range check fades occluders whose depth differs from the pixel's by more
+// than R. Mapping: samples = kernel points; steps unused; radius = kernel radius.
+// At its best: cosine-weighted kernel directions (so a plane through the point
+// occludes exactly its cosine-weighted share, as A(x) counts), Chapman's
+// lengths mix(0.1, 1, s^2) R (more points near the centre), and the depth of
+// the stored surface taken on its triangle's plane, not at the texel centre.
+//! include "lib_screen.wgsl"
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    let pos4 = ps_ss_position(texel);
+    if (pos4.w == 0.0) {
+        textureStore(out_ao, texel, vec4f(1.0));
+        return;
+    }
+    let p = pos4.xyz;
+    let nrm4 = ps_ss_normal(texel);
+    let n = nrm4.xyz;
+    let depth = nrm4.w;
+    let fwd = ps_ss_forward();
+    let basis = ps_onb(n);
+    let r = ps_frame.radius;
+    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
+    let bias = ps_frame.self_offset + 4.0e-7 * scale;
+    let h = ps_ss_noise(gid.xy);
+    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let jitter = ps_unit(ps_pcg(h ^ 0x85ebca6bu));
+    let samples = max(ps_frame.samples, 1u);
+    var occlusion = 0.0;
+    for (var i = 0u; i < samples; i++) {
+        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        let s = (f32(i) + jitter) / f32(samples);
+        let q = p + w * (r * mix(0.1, 1.0, s * s));
+        let px = ps_ss_project(q);
+        if (!(px.z > ps_frame.near)) {
+            continue;
+        }
+        let at = vec2i(floor(px.xy));
+        if (!ps_in_bounds(at, size)) {
+            continue;  // off screen: nothing is known, counted open
+        }
+        if (ps_ss_position(at).w == 0.0) {
+            continue;  // background
+        }
+        let zs = ps_ss_surface_depth_along(q, at);
+        let zq = dot(q, fwd);
+        if (zs < zq - bias) {
+            // Range check (Chapman 2011): smoothstep(0, 1, R / |z_p - z_s|).
+            occlusion += smoothstep(0.0, 1.0, r / max(abs(depth - zs), 1e-30));
+        }
+    }
+    textureStore(out_ao, texel, vec4f(clamp(1.0 - occlusion / f32(samples), 0.0, 1.0)));
+}

@@ -71,6 +71,21 @@ class FramePlan:
         return names
 
 
+def pass_writes(name: str, storage: str) -> tuple[str, ...]:
+    """The textures a pass writes (see the table in passes/__init__.py)."""
+    from .passes.triangle import TARGETS
+
+    if name == "triangle":
+        return ("depth", *(n for n, _ in TARGETS[storage]))
+    return {
+        "surface": ("position", "normal"),
+        "ao": ("ao",),
+        "blur_x": ("ao_tmp",),
+        "blur_y": ("ao_blurred",),
+        "composite": ("color",),
+    }[name]
+
+
 def make_plan(
     settings: Settings, effects: tuple[str, ...], outputs: tuple[str, ...], primitive_index: bool
 ) -> FramePlan:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
-from .frame import TEXTURES, FramePlan, make_plan
+from .frame import TEXTURES, FramePlan, make_plan, pass_writes
 from .gpu import GpuContext, ResourceTracker, get_context
 from .passes import AO_PASSES, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
 from .passes.base import layout_entry
@@ -243,10 +243,20 @@ class Renderer:
             self._textures_size = plan.size
             self._bind_groups.clear()
             self._signatures.clear()
-        for name in plan.textures():
+        wanted = plan.textures()
+        # Hold exactly what this plan needs: a texture of an earlier plan goes.
+        for name in [n for n in self.res.items if n in TEXTURES and n not in wanted]:
+            self.res.release(name)
+            self._bind_groups.clear()
+        for name in wanted:
             if name not in self.res:
                 self.res.texture(name, plan.size, TEXTURES[name], _texture_usage(TEXTURES[name]))
                 self._bind_groups.clear()
+                # a new texture holds nothing yet: the pass that writes it must run
+                for writer in [
+                    p for p in plan.pass_names() if name in pass_writes(p, plan.storage)
+                ]:
+                    self._signatures.pop(writer, None)
 
     @staticmethod
     def memory_estimate(plan: FramePlan) -> dict[str, int]:

@@ -13,7 +13,7 @@ import argparse
 import itertools
 import statistics
 
-from wgpu_psrao import Renderer, Settings, load_scene
+from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.export import atomic_write_bytes
 from wgpu_psrao.scene import EFFECTS
 
@@ -53,12 +53,14 @@ def main() -> None:
             )
     full = rows[0][3]
     lines = [
-        f"Default scene, {a.width}x{a.height}, {settings.samples} samples x {settings.steps} steps, "
+        f"Default scene, {a.width}x{a.height}, "
+        f"{settings.samples} samples x {settings.steps} steps, "
         f"median of {a.frames - 1} frames after a warm-up frame, on {device}.",
         f"Command: `python benchmarks/effects.py --width {a.width} --height {a.height} "
         f"--frames {a.frames}`",
         "",
-        "| effects | passes that ran | frame ms (median) | [min .. max] | saved vs all | GPU memory |",
+        "| effects | passes that ran (median ms) | frame ms (median) | [min .. max] "
+        "| saved vs all | GPU memory |",
         "|---|---|---:|---|---:|---:|",
     ]
     for effects, passes, med, frame, rng, mem in rows:

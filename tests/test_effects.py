@@ -48,7 +48,7 @@ def test_each_subset_runs_and_holds_exactly_what_it_needs(effects):
     assert set(frame.timings_ms) == set(passes)
     assert {k[0] for k in r._pipelines} == set(passes)  # one pipeline per pass, no others
     assert frame.gpu_memory_bytes == r.res.bytes() and sum(frame.gpu_memory_bytes.values()) > 0
-    composite = [k for k in r._pipelines if k[0] == "composite"][0]
+    composite = next(k for k in r._pipelines if k[0] == "composite")
     assert dict(composite[2])["SHADING"] == int("shading" in effects)
     assert dict(composite[2])["READS_AO"] == int("ao" in effects)
 

@@ -18,7 +18,9 @@ _PROBE = "import wgpu; a = wgpu.gpu.request_adapter_sync(); print(a.info['device
 def _gpu_available() -> tuple[bool, str]:
     # In a subprocess, as pygfx does: a broken driver must not take the test run down.
     try:
-        out = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=60)
+        out = subprocess.run(
+            [sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=60
+        )
     except subprocess.TimeoutExpired:
         return False, "wgpu adapter probe timed out"
     if out.returncode != 0:

@@ -22,7 +22,9 @@ def test_render_writes_png_and_exact_export(tmp_path, capsys):
     assert str(out) in text and "ao" in text and " ms" in text
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     names = sorted(p.name for p in exp.iterdir())
-    assert names == sorted(["ao.npy", "ao_blurred.npy", "mask.npy", "position.npy", "normal.npy", "meta.json"])
+    assert names == sorted(
+        ["ao.npy", "ao_blurred.npy", "mask.npy", "position.npy", "normal.npy", "meta.json"]
+    )
     ao, mask = np.load(exp / "ao.npy"), np.load(exp / "mask.npy")
     pos, nrm = np.load(exp / "position.npy"), np.load(exp / "normal.npy")
     assert ao.shape == (48, 64) and ao.dtype == np.float32
@@ -30,7 +32,15 @@ def test_render_writes_png_and_exact_export(tmp_path, capsys):
     assert 0.0 <= ao.min() and ao.max() <= 1.0
     assert np.allclose(np.linalg.norm(nrm[mask], axis=-1), 1.0, atol=1e-5)
     meta = json.loads((exp / "meta.json").read_text())
-    for key in ("width", "height", "camera", "view_matrix", "projection_matrix", "settings", "timings_ms"):
+    for key in (
+        "width",
+        "height",
+        "camera",
+        "view_matrix",
+        "projection_matrix",
+        "settings",
+        "timings_ms",
+    ):
         assert key in meta
     assert set(meta["timings_ms"]) == {"triangle", "surface", "ao", "blur_x", "blur_y", "composite"}
     assert meta["triangle_count"] > 1000 and meta["settings"]["samples"] == 4

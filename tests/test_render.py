@@ -55,7 +55,9 @@ def test_v_groove_matches_oracle(alpha_deg, storage):
     cam = Camera((0.0, top + 8.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, -1.0), 32.0)
     scene = Scene.from_triangles(v_groove_triangles(a, length, depth, divisions=2), cam)
     samples = 64
-    r, _ = _render(scene, storage=storage, samples=samples, steps=32, radius=radius, width=128, height=128)
+    r, _ = _render(
+        scene, storage=storage, samples=samples, steps=32, radius=radius, width=128, height=128
+    )
     mask, pos, _ = r.surface()
     ao = r.ao()
     s = np.hypot(pos[..., 0], pos[..., 1])
@@ -150,7 +152,12 @@ def test_only_changed_passes_rerun():
     first = r.render()
     assert first.passes == ["triangle", "surface", "ao", "blur_x", "blur_y", "composite"]
     assert r.render().passes == []
-    assert r.render(settings=r.settings.replace(radius=0.3)).passes == ["ao", "blur_x", "blur_y", "composite"]
+    assert r.render(settings=r.settings.replace(radius=0.3)).passes == [
+        "ao",
+        "blur_x",
+        "blur_y",
+        "composite",
+    ]
     assert r.render(settings=r.settings.replace(view="normal")).passes == ["composite"]
     created = r.pipeline_creations
     r.render(settings=r.settings.replace(samples=9, view="normal"))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import time
 import warnings
@@ -113,28 +114,46 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_settings_arguments(parser)
 
 
-def run(args: argparse.Namespace) -> int:
-    from .export import (
-        atomic_write_bytes,
-        check_output_dir,
-        check_output_path,
-        export_files,
-        png_bytes,
-        write_directory,
-    )
-    from .renderer import Renderer
+def prepare_render(args: argparse.Namespace) -> dict:
+    """Validate everything a render needs, before any GPU work: raises InputError."""
+    from .export import check_output_dir, check_output_path
+    from .frame import make_plan
 
     if not args.output and not args.export:
         raise InputError("-o/--output: give an output PNG (or --export DIR)")
     out = check_output_path(args.output, "-o", ".png") if args.output else None
     export_dir = check_output_dir(args.export, "--export") if args.export else None
+    frames = _int_flag(args.frames, "--frames", 1, 1000)
     scene = load_scene_arg(args.scene)
     settings = settings_from_args(args, scene.render_settings())
     outputs = (("image",) if out else ()) + (("ao", "surface") if export_dir else ())
-    frames = _int_flag(args.frames, "--frames", 1, 1000)
+    make_plan(settings, scene.effects, outputs, True)  # e.g. a view the effects cannot give
+    return dict(
+        out=out,
+        export_dir=export_dir,
+        frames=frames,
+        scene=scene,
+        settings=settings,
+        outputs=outputs,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from .export import atomic_write_bytes, export_files, png_bytes, write_directory
+    from .renderer import Renderer
+
+    job = prepare_render(args)
+    out, export_dir, frames = job["out"], job["export_dir"], job["frames"]
+    scene, settings, outputs = job["scene"], job["settings"], job["outputs"]
 
     t0 = time.perf_counter()
     renderer = Renderer(scene, settings)
+    estimate = renderer.memory_estimate(renderer.plan(settings, outputs))
+    print(
+        f"GPU memory for {settings.width}x{settings.height}: textures "
+        f"{sum(estimate.values()) / 2**20:.1f} MiB + scene buffers "
+        f"{renderer.scene_buffer_bytes() / 2**20:.1f} MiB"
+    )
     frame = renderer.render(outputs=outputs)
     history = [frame]
     for _ in range(frames - 1):
@@ -246,6 +265,20 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("psrao: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (psrao ... | head): not an error of ours
+        # (as the Python docs advise: point stdout at devnull so the final flush is quiet)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except Exception as e:
+        if os.environ.get("PSRAO_DEBUG"):
+            raise
+        print(
+            f"psrao: internal error: {type(e).__name__}: {e} "
+            "(a bug: please report it; PSRAO_DEBUG=1 shows the traceback)",
+            file=sys.stderr,
+        )
+        return 1
     finally:
         warnings.formatwarning = formatwarning
 

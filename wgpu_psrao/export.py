@@ -56,10 +56,10 @@ def npy_bytes(arr: np.ndarray) -> bytes:
 def check_output_path(path: str | Path, flag: str, suffix: str | None = None) -> Path:
     """Validate an output file path before any work is done."""
     p = Path(path)
-    if suffix and p.suffix.lower() != suffix:
-        raise culprit(f"{flag} {p}", f"must end in {suffix}")
     if p.is_dir():
         raise culprit(f"{flag} {p}", "is a directory, expected a file name")
+    if suffix and p.suffix.lower() != suffix:
+        raise culprit(f"{flag} {p}", f"must end in {suffix}")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise culprit(f"{flag} {p}", f"directory {parent} does not exist")

@@ -71,7 +71,15 @@ def get_context() -> GpuContext:
     return _CONTEXT
 
 
-def _create_context() -> GpuContext:
+def create_context(
+    without_features: tuple[str, ...] = (), limits: dict[str, int] | None = None
+) -> GpuContext:
+    """A new device on the default adapter; ``without_features`` leaves features off and
+    ``limits`` asks for other (e.g. lower) limits: real devices for testing fallbacks."""
+    return _create_context(without_features, limits)
+
+
+def _create_context(without_features: tuple[str, ...] = (), limits_override=None) -> GpuContext:
     if not os.environ.get("XDG_RUNTIME_DIR"):
         # wgpu/Mesa warn on every start without it; a private temp dir is enough.
         path = os.path.join(tempfile.gettempdir(), f"psrao-xdg-{os.getuid()}")
@@ -85,8 +93,9 @@ def _create_context() -> GpuContext:
         raise DeviceError(NO_ADAPTER_HELP) from e
     if adapter is None:
         raise DeviceError(NO_ADAPTER_HELP)
-    features = [f for f in _WANTED_FEATURES if f in adapter.features]
+    features = [f for f in _WANTED_FEATURES if f in adapter.features and f not in without_features]
     limits = {k: adapter.limits[k] for k in _WANTED_LIMITS if k in adapter.limits}
+    limits.update(limits_override or {})
     ctx_lost: list[str] = []
     try:
         device = adapter.request_device_sync(
@@ -96,8 +105,7 @@ def _create_context() -> GpuContext:
         raise DeviceError(
             f"could not create a device on {adapter.info.get('device', '?')}: {e}"
         ) from e
-    ctx = GpuContext(adapter, device, frozenset(device.features), dict(device.limits), ctx_lost)
-    return ctx
+    return GpuContext(adapter, device, frozenset(device.features), dict(device.limits), ctx_lost)
 
 
 class ResourceTracker:

@@ -72,7 +72,9 @@ class Renderer:
         self.last_timestamps_ms: dict[str, float] = {}
         self._geometry_version = 0
         self._uploaded_eye: tuple | None = None
-        self.res.buffer("frame", FRAME_PARAMS.dtype.itemsize, _usage("UNIFORM", "COPY_DST"))
+        self.res.buffer(
+            "frame", FRAME_PARAMS.dtype.itemsize, _usage("UNIFORM", "STORAGE", "COPY_DST")
+        )
         self.res.buffer("sync", 16, _usage("COPY_SRC"))
         if self.ctx.has_timestamps:
             self._query_set = self.device.create_query_set(
@@ -258,6 +260,9 @@ class Renderer:
                 ]:
                     self._signatures.pop(writer, None)
 
+    def scene_buffer_bytes(self) -> int:
+        return sum(self.res.bytes()[n] for n in ("positions", "indices"))
+
     @staticmethod
     def memory_estimate(plan: FramePlan) -> dict[str, int]:
         """Bytes each texture of ``plan`` needs, computed before allocating."""
@@ -276,8 +281,24 @@ class Renderer:
         settings: Settings | None = None,
         camera: Camera | None = None,
         outputs: tuple[str, ...] = ("image",),
-        sync_timing: bool = True,
     ) -> FrameResult:
+        """Render one frame, re-running only the passes whose inputs changed."""
+        import wgpu
+
+        try:
+            return self._render(settings, camera, outputs)
+        except wgpu.GPUError as e:
+            text = " ".join(
+                x.strip() for x in str(e).split("Caused by:")[-1].splitlines() if x.strip()
+            )
+            if "lost" in text.lower():
+                self.ctx.lost.append(text)
+                raise DeviceError(
+                    f"the GPU device was lost ({text[:200]}); create a new Renderer"
+                ) from None
+            raise DeviceError(f"GPU validation error: {text[:300]}") from None
+
+    def _render(self, settings, camera, outputs) -> FrameResult:
         t_start = time.perf_counter()
         if settings is not None:
             self.settings = settings.validate()

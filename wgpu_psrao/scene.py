@@ -129,7 +129,7 @@ def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
     camera = Camera(**{k: cam[k] for k in cam}).validate(f"{source}: camera")
 
     meshes_raw = data.get("mesh")
-    if meshes_raw is None:
+    if meshes_raw is None or meshes_raw == []:
         raise culprit(source, "no [[mesh]] entries: a scene needs at least one mesh")
     if not isinstance(meshes_raw, list) or not all(isinstance(m, dict) for m in meshes_raw):
         raise culprit(f"{source}: mesh", "must be an array of tables [[mesh]]")
@@ -189,7 +189,7 @@ def _parse_mesh(m: dict, where: str, base_dir: Path) -> Mesh:
         name = m.get("name", Path(m["path"]).stem)
     else:
         kind = m["primitive"]
-        if kind not in PRIMITIVES:
+        if not isinstance(kind, str) or kind not in PRIMITIVES:
             raise culprit(
                 f"{where}.primitive", f"unknown primitive {kind!r} (known: {', '.join(PRIMITIVES)})"
             )
@@ -308,10 +308,10 @@ def _load_mesh_file(path: Path, where: str) -> Mesh:
             where, f"unsupported mesh format '{path.suffix}' (supported: {', '.join(MESH_FORMATS)})"
         )
     try:
-        with open(path, "rb") as fh:
-            fh.read(1)
+        raw = path.read_bytes()
     except OSError as e:
         raise culprit(where, f"cannot read ({e.strerror})") from None
+    _precheck_mesh_bytes(raw, path.suffix.lower(), where)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -320,8 +320,71 @@ def _load_mesh_file(path: Path, where: str) -> Mesh:
         faces = np.asarray(tm.faces)
     except Exception as e:  # trimesh raises many types on malformed files
         text = str(e).splitlines()[0][:160] if str(e) else type(e).__name__
-        raise culprit(where, f"cannot parse mesh ({text})") from None
+        if "out of bounds" in text:
+            raise culprit(where, f"face indices out of range ({text})") from None
+        raise culprit(
+            where, f"cannot parse mesh: truncated or not a {path.suffix} file ({text})"
+        ) from None
     return _checked_mesh(path.stem, vertices, faces, where)
+
+
+def _precheck_mesh_bytes(raw: bytes, suffix: str, where: str) -> None:
+    """Checks trimesh does not make: clear messages for text that is not text, truncated
+    binary STL, and OBJ lines that are cut short (which trimesh may silently skip)."""
+    if not raw:
+        raise culprit(where, "file is empty")
+    if suffix in (".obj", ".off", ".gltf") or (suffix == ".stl" and raw[:5] == b"solid"):
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            if suffix != ".stl":
+                raise culprit(where, f"not a text file: binary data in a {suffix} file") from None
+            text = None
+        if suffix == ".obj" and text is not None:
+            _precheck_obj(text, where)
+        return
+    if suffix == ".stl":
+        n = int.from_bytes(raw[80:84], "little") if len(raw) >= 84 else -1
+        if n < 0 or len(raw) != 84 + 50 * n:
+            raise culprit(
+                where,
+                f"truncated or not an STL file ({len(raw)} bytes; a binary STL of "
+                f"{max(n, 0)} triangles has {84 + 50 * max(n, 0)})",
+            )
+
+
+def _precheck_obj(text: str, where: str) -> None:
+    vertices = 0
+    for lineno, line in enumerate(text.splitlines(), 1):
+        parts = line.split("#", 1)[0].split()
+        if not parts:
+            continue
+        if parts[0] == "v":
+            try:
+                [float(x) for x in parts[1:4]]
+            except ValueError:
+                raise culprit(f"{where} line {lineno}", f"bad vertex {line.strip()!r}") from None
+            if len(parts) < 4:
+                raise culprit(
+                    f"{where} line {lineno}", f"a vertex needs 3 coordinates (got {line.strip()!r})"
+                )
+            vertices += 1
+        elif parts[0] == "f":
+            if len(parts) < 4:
+                raise culprit(
+                    f"{where} line {lineno}",
+                    f"a face needs 3 or more vertices (got {line.strip()!r})",
+                )
+            for item in parts[1:]:
+                try:
+                    i = int(item.split("/")[0])
+                except ValueError:
+                    raise culprit(f"{where} line {lineno}", f"bad face index {item!r}") from None
+                if i == 0 or i > vertices or -i > vertices:
+                    raise culprit(
+                        f"{where} line {lineno}",
+                        f"face index {i} out of range ({vertices} vertices so far)",
+                    )
 
 
 def _checked_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, where: str) -> Mesh:

@@ -38,6 +38,11 @@ fn to_pixel(clip: vec4f, size: vec2f) -> vec2f {
 // a inside). Positive-form tests, so a NaN end point gives 0 (no march).
 fn ps_clip_to_rect(a: vec2f, b: vec2f, size: vec2f) -> f32 {
     let d = b - a;
+    if (!(ps_is_finite(d.x) && ps_is_finite(d.y))) {
+        // One NaN component skipped both of its tests below and left f = 1: the
+        // march then stepped to NaN texels (docs/robustness.md, fix 3).
+        return 0.0;
+    }
     var f = 1.0;
     if (d.x > 0.0) { f = min(f, (size.x - a.x) / d.x); }
     if (d.x < 0.0) { f = min(f, -a.x / d.x); }
@@ -78,8 +83,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 
     let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
     let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
-    let samples = max(ps_frame.samples, 1u);
-    let steps = max(ps_frame.steps, 1u);
+    let samples = max(ps_frame_counts.samples, 1u);
+    let steps = max(ps_frame_counts.steps, 1u);
     var occlusion = 0.0;
     for (var i = 0u; i < samples; i++) {
         let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
@@ -101,7 +106,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let jitter = ps_unit(ps_pcg(h + i * 0x68bc21ebu));
         var last_id = own_id;
         for (var k = 0u; k < n_steps; k++) {
-            let f = (f32(k) + jitter) / f32(n_steps);
+            // The last step lands on the segment's end s1: the texels just before it
+            // show the occluder a ray hits at t close to R, and (k + jitter) / n
+            // never reached them, a bias that more steps did not remove
+            // (docs/robustness.md, fix 4).
+            let f = (f32(k) + jitter) / (f32(n_steps - 1u) + jitter);
             let at = vec2i(floor(mix(s0, s1, f)));
             if (!ps_in_bounds(at, size)) {
                 break;  // left the screen: nothing more is known along this direction

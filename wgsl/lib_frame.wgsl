@@ -2,3 +2,9 @@
 //! include "structs.wgsl"
 
 @group(0) @binding(0) var<uniform> ps_frame: FrameParams;
+
+// The same buffer bound as read-only storage, for loop counts. lavapipe (Mesa
+// 22.3) inlines uniform values that bound loops and recompiles the shader on
+// every dispatch, leaking the old code (~380 KiB per AO dispatch, measured; see
+// docs/reliability.md). Storage loads are not inlined.
+@group(0) @binding(3) var<storage, read> ps_frame_counts: FrameParams;

@@ -8,8 +8,35 @@ fn ps_max_dim(v: vec3f) -> u32 {
     return select(2u, 1u, v.y > v.z);
 }
 
+// Component k of v by selects, not v[k]: a dynamically indexed vector is spilled
+// to function memory, and on lavapipe (Mesa 22.3) every dispatch of a shader with
+// such a spill leaked ~380 KiB of host memory (measured; see docs/reliability.md).
+fn ps_component(v: vec3f, k: u32) -> f32 {
+    return select(select(v.z, v.y, k == 1u), v.x, k == 0u);
+}
+
 fn ps_permute(v: vec3f, kx: u32, ky: u32, kz: u32) -> vec3f {
-    return vec3f(v[kx], v[ky], v[kz]);
+    return vec3f(ps_component(v, kx), ps_component(v, ky), ps_component(v, kz));
+}
+
+// A triangle is degenerate when its edges are parallel to within float32 rounding
+// (sin of the angle between them below 2^-20, about 1e-6) or not finite. The
+// edges are scaled by their largest component first, so the test is the same at
+// every scale (no absolute epsilon). Without it, a ray through an exactly
+// collinear triangle such as (0,0,0), (1,1,1), (0.5,0.5,0.5) hit it: after the
+// shear the three edge functions are rounding noise of one sign and det != 0.
+fn ps_is_degenerate(p0: vec3f, p1: vec3f, p2: vec3f) -> bool {
+    let e1 = p1 - p0;
+    let e2 = p2 - p0;
+    let m1 = max(abs(e1.x), max(abs(e1.y), abs(e1.z)));
+    let m2 = max(abs(e2.x), max(abs(e2.y), abs(e2.z)));
+    if (!(m1 > 0.0 && m2 > 0.0 && ps_is_finite(m1) && ps_is_finite(m2))) {
+        return true;
+    }
+    let a = e1 / m1;
+    let b = e2 / m2;
+    let c = cross(a, b);
+    return !(dot(c, c) > 9.094947e-13 * dot(a, a) * dot(b, b));  // 2^-40 = (2^-20)^2
 }
 
 // Watertight ray-triangle test: Woop, Benthin, Wald 2013, "Watertight
@@ -20,6 +47,9 @@ fn ps_permute(v: vec3f, kx: u32, ky: u32, kz: u32) -> vec3f {
 // test is written in positive form so NaN and Inf reject (robustness.md).
 // Returns t in (0, t_max] on a hit, -1 otherwise. Two-sided.
 fn ps_intersect_triangle(o: vec3f, d: vec3f, p0: vec3f, p1: vec3f, p2: vec3f, t_max: f32) -> f32 {
+    if (ps_is_degenerate(p0, p1, p2)) {
+        return -1.0;  // as pbrt-v4: degenerate triangles never hit (docs/robustness.md, fix 1)
+    }
     let kz = ps_max_dim(abs(d));
     let kx = select(kz + 1u, 0u, kz == 2u);
     let ky = select(kx + 1u, 0u, kx == 2u);

@@ -32,6 +32,8 @@ def storage_bindings(storage: str) -> list[Binding]:
 
 
 FRAME_BINDING = Binding(0, "frame", "uniform")
+# the frame buffer again, as storage: loop counts read from it (see lib_frame.wgsl)
+FRAME_COUNTS_BINDING = Binding(3, "frame", "storage_ro")
 MESH_BINDINGS = [Binding(1, "positions", "storage_ro"), Binding(2, "indices", "storage_ro")]
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, Binding, ComputePass, storage_bindings
+from .base import FRAME_BINDING, FRAME_COUNTS_BINDING, Binding, ComputePass, storage_bindings
 
 FALLOFF_CODES = {"none": 0, "linear": 1, "quadratic": 2}
 
@@ -15,6 +15,7 @@ class AoPass(ComputePass):
     def bindings(self, plan):
         return [
             FRAME_BINDING,
+            FRAME_COUNTS_BINDING,
             *storage_bindings(plan.storage),
             Binding(20, "position", "tex_float"),
             Binding(21, "normal", "tex_float"),

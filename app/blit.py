@@ -49,7 +49,9 @@ class Blit:
             primitive={"topology": "triangle-list"},
         )
         self._rect = device.create_buffer(
-            label="psrao:blit-rect", size=16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
+            label="psrao:blit-rect",
+            size=16,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
         )
         self._rect_bytes = b""
         self._source = None

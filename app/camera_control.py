@@ -37,7 +37,9 @@ class CameraControl:
 
     # ------------------------------------------------------------- motions
     def _set(self, eye, target) -> None:
-        cam = Camera(tuple(map(float, eye)), tuple(map(float, target)), self.camera.up, self.camera.fov_y)
+        cam = Camera(
+            tuple(map(float, eye)), tuple(map(float, target)), self.camera.up, self.camera.fov_y
+        )
         self.camera = cam.validate()
         self.version += 1
 
@@ -116,7 +118,12 @@ class CameraControl:
         return self.version != before
 
     def _key(self, key: str, shift: bool, view_h: float) -> None:
-        arrows = {"ArrowLeft": (-1, 0), "ArrowRight": (1, 0), "ArrowUp": (0, 1), "ArrowDown": (0, -1)}
+        arrows = {
+            "ArrowLeft": (-1, 0),
+            "ArrowRight": (1, 0),
+            "ArrowUp": (0, 1),
+            "ArrowDown": (0, -1),
+        }
         if key in arrows:
             ax, ay = arrows[key]
             if shift:

@@ -10,7 +10,6 @@ The screen rectangle of each widget is recorded in ``rects`` (tests click them).
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,13 +17,14 @@ from imgui_bundle import imgui, implot
 
 from wgpu_psrao.settings import Settings
 
-from .specs import LABELS, balance_bits, spec, tooltip
+from .specs import LABELS, balance_bits, tooltip
 from .views import ALL_VIEWS, ERROR_VIEW, VIEW_HELP, VIEW_LABELS
 
 if TYPE_CHECKING:
     from .gui import GuiApp
 
 PANEL_WIDTH = 360  # logical pixels
+ITEM_WIDTH = 170  # widget frames (the label follows)
 RED = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 AMBER = imgui.ImVec4(1.0, 0.8, 0.3, 1.0)
 GREEN = imgui.ImVec4(0.5, 0.9, 0.5, 1.0)
@@ -124,9 +124,7 @@ class Inspector:
         if tuple(bits) != s.bits:
             changes["bits"] = tuple(bits)
         step = self.app.quantization_step(tuple(bits))
-        imgui.text(
-            f"sum {sum(bits)}; step {step[0]:.3g}, {step[1]:.3g}, {step[2]:.3g} world units"
-        )
+        imgui.text(f"sum {sum(bits)}; step {step[0]:.2g}, {step[1]:.2g}, {step[2]:.2g} world u")
         imgui.set_item_tooltip(
             "quantization step per axis: extent of the packing box / (2^k - 1); "
             f"|step| = {np.linalg.norm(step):.3g} is also the secondary-ray offset"
@@ -144,12 +142,14 @@ class Inspector:
             | imgui.WindowFlags_.no_collapse.value
         )
         imgui.begin("psrao inspector", None, flags)
-        imgui.push_item_width(170)
+        imgui.push_item_width(ITEM_WIDTH)
         changes: dict = {}
         try:
             self._draw_messages()
             self._draw_scene()
-            if imgui.collapsing_header("Ambient occlusion", imgui.TreeNodeFlags_.default_open.value):
+            if imgui.collapsing_header(
+                "Ambient occlusion", imgui.TreeNodeFlags_.default_open.value
+            ):
                 for name in ("method", "storage"):
                     self._setting(name, changes)
                 self._bits(changes)
@@ -166,8 +166,8 @@ class Inspector:
                 self._tip("resolution_scale")
                 if changed:
                     app.set_resolution_scale(scale)
-                w, h = app.settings.width, app.settings.height
-                imgui.text(f"render {w} x {h} px")
+                w, h = app.render_size()
+                imgui.text(f"render {w} x {h} px (follows the window)")
             self._draw_views()
             self._draw_stats()
             self._draw_export()
@@ -203,7 +203,9 @@ class Inspector:
         imgui.same_line()
         if imgui.button("Open..."):
             app.open_dialog()
-        imgui.set_item_tooltip("file dialog (needs zenity or kdialog); or drop a file on the window")
+        imgui.set_item_tooltip(
+            "file dialog (needs zenity or kdialog); or drop a file on the window"
+        )
 
     def _draw_views(self) -> None:
         app = self.app
@@ -213,8 +215,10 @@ class Inspector:
             if imgui.radio_button(VIEW_LABELS[view], app.view == view):
                 app.set_view(view)
             self._record(f"view_{view}")
-            imgui.set_item_tooltip(VIEW_HELP[view] + ("" if view == ERROR_VIEW else
-                                   f"\n(setting 'view' = {view}; flag --view {view})"))
+            imgui.set_item_tooltip(
+                VIEW_HELP[view]
+                + ("" if view == ERROR_VIEW else f"\n(setting 'view' = {view}; flag --view {view})")
+            )
             if i % 2 == 0 and i + 1 < len(ALL_VIEWS):
                 imgui.same_line(180)
         hm = app.heatmap
@@ -254,7 +258,9 @@ class Inspector:
 
     def _draw_stats(self) -> None:
         app = self.app
-        if not imgui.collapsing_header("Timing and memory", imgui.TreeNodeFlags_.default_open.value):
+        if not imgui.collapsing_header(
+            "Timing and memory", imgui.TreeNodeFlags_.default_open.value
+        ):
             return
         frame = app.frame
         st = app.stats
@@ -263,31 +269,40 @@ class Inspector:
         for name, ms in st.last_passes.items():
             imgui.text(f"  {name:<10} {ms:8.2f} ms")
         imgui.text(f"  sum        {sum(st.last_passes.values()):8.2f} ms")
-        imgui.text(f"GUI frame {st.frame_ms[-1] if st.frame_ms else 0:.1f} ms "
-                   f"(mean {np.mean(st.frame_ms) if st.frame_ms else 0:.1f}), "
-                   f"pipelines {app.renderer.pipeline_creations}")
+        imgui.text(
+            f"GUI frame {st.frame_ms[-1] if st.frame_ms else 0:.1f} ms "
+            f"(mean {np.mean(st.frame_ms) if st.frame_ms else 0:.1f}), "
+            f"pipelines {app.renderer.pipeline_creations}"
+        )
         if st.history and implot.begin_plot("pass times (ms) per re-render", imgui.ImVec2(-1, 150)):
-            implot.setup_axes("re-render", "ms", implot.AxisFlags_.auto_fit.value,
-                              implot.AxisFlags_.auto_fit.value)
+            implot.setup_axes(
+                "re-render",
+                "ms",
+                implot.AxisFlags_.auto_fit.value,
+                implot.AxisFlags_.auto_fit.value,
+            )
             for name, values in st.history.items():
                 implot.plot_line(name, np.asarray(values, dtype=np.float64))
             implot.end_plot()
         if st.frame_ms and implot.begin_plot("GUI frame time (ms)", imgui.ImVec2(-1, 110)):
-            implot.setup_axes("frame", "ms", implot.AxisFlags_.auto_fit.value,
-                              implot.AxisFlags_.auto_fit.value)
+            implot.setup_axes(
+                "frame", "ms", implot.AxisFlags_.auto_fit.value, implot.AxisFlags_.auto_fit.value
+            )
             implot.plot_line("frame", np.asarray(st.frame_ms, dtype=np.float64))
             implot.end_plot()
-        plan = app.renderer.plan(app.render_settings())
+        plan = app.renderer.plan(app.render_settings(), app.outputs())
         est = app.renderer.memory_estimate(plan)
         store = sum(v for k, v in est.items() if k in STORAGE_TEXTURES)
         w, h = plan.size
         imgui.text(f"triangle storage ({plan.storage}): {_mib(store)}")
         imgui.text(f"  = {store / max(w * h, 1):.0f} bytes/pixel at {w} x {h}")
         imgui.set_item_tooltip(
-            "per-pixel triangle storage textures: " + ", ".join(k for k in est if k in STORAGE_TEXTURES)
+            "per-pixel triangle storage textures: "
+            + ", ".join(k for k in est if k in STORAGE_TEXTURES)
         )
         imgui.text(f"all frame textures: {_mib(sum(est.values()))}")
-        imgui.text(f"mesh buffers: {_mib(app.renderer.res.bytes().get('positions', 0) + app.renderer.res.bytes().get('indices', 0))}")
+        held = app.renderer.res.bytes()
+        imgui.text(f"mesh buffers: {_mib(held.get('positions', 0) + held.get('indices', 0))}")
 
     def _draw_export(self) -> None:
         app = self.app
@@ -295,7 +310,11 @@ class Inspector:
             return
         for key, label, tip in (
             ("screenshot", "PNG", "screenshot file (.png)"),
-            ("export", "dir", "buffers directory: ao.npy, mask.npy, position.npy, normal.npy, meta.json"),
+            (
+                "export",
+                "dir",
+                "buffers directory: ao.npy, mask.npy, position.npy, normal.npy, meta.json",
+            ),
             ("settings", "TOML", "settings file; psrao render --settings FILE accepts it"),
         ):
             imgui.set_next_item_width(230)
@@ -331,7 +350,9 @@ class Inspector:
             elif hm.stale(app.reference_key()):
                 text += "  [STALE]"
                 color = imgui.get_color_u32(AMBER)
-        dl.add_rect_filled(imgui.ImVec2(x + 4, y + 4), imgui.ImVec2(x + 12 + 7.2 * len(text), y + 24),
-                           imgui.get_color_u32(imgui.ImVec4(0, 0, 0, 0.55)))
+        dl.add_rect_filled(
+            imgui.ImVec2(x + 4, y + 4),
+            imgui.ImVec2(x + 12 + 7.2 * len(text), y + 24),
+            imgui.get_color_u32(imgui.ImVec4(0, 0, 0, 0.55)),
+        )
         dl.add_text(imgui.ImVec2(x + 8, y + 6), color, text)
-        del math

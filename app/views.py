@@ -41,8 +41,9 @@ VIEW_HELP = {
     "(quantization shows as bands)",
     "vertex1": "vertex 1 of the stored triangle as a colour in the packing box",
     "vertex2": "vertex 2 of the stored triangle as a colour in the packing box",
-    ERROR_VIEW: "signed error A_gpu - A_ref per pixel: red = GPU too dark (over-occluded), "
-    "blue = GPU too open, white = agrees; computed on request, stale after a camera move",
+    ERROR_VIEW: "signed error A_gpu - A_ref per pixel: red = GPU too open (misses occlusion "
+    "the Embree reference sees, e.g. hidden or off-screen occluders), blue = GPU too dark, "
+    "white = agrees; computed on request, stale after a camera move",
 }
 
 
@@ -106,6 +107,10 @@ class ErrorHeatmap:
         self.cancel()
         mask, pos, nrm = renderer.surface()
         tris = renderer.scene.triangles()
+        # The shading points lie on the *stored* triangles (quantized when packed), up
+        # to the renderer's error bound from the true surface: start the reference's
+        # rays at least that far out, as the GPU's own secondary rays do.
+        min_offset = renderer.self_offset(settings)
         job = ReferenceJob(key=reference_key(renderer, settings), total=int(mask.sum()))
 
         def progress(done: int, total: int) -> None:
@@ -126,6 +131,7 @@ class ErrorHeatmap:
                     seed=settings.seed,
                     progress=progress,
                     threads=threads,
+                    min_offset=min_offset,
                 )
                 job.result = res.ao
                 job.done = job.total
@@ -171,7 +177,8 @@ class ErrorHeatmap:
 
 
 def heatmap_rgba(err: np.ndarray, mask: np.ndarray, scale: float) -> np.ndarray:
-    """Diverging map: blue (negative) - white (0) - red (positive); dark grey off the mask."""
+    """Diverging map: blue (negative: GPU too dark) - white (0) - red (positive: GPU too
+    open); dark grey off the mask."""
     t = np.clip(err / max(scale, 1e-12), -1.0, 1.0)
     pos, neg = np.clip(t, 0, 1), np.clip(-t, 0, 1)
     rgb = np.empty((*err.shape, 3))

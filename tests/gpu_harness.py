@@ -80,7 +80,9 @@ def _pipeline(code: str):
     dev = _device()
     module = dev.create_shader_module(label="psrao:test-harness", code=code)
     return dev.create_compute_pipeline(
-        label="psrao:test-harness", layout="auto", compute={"module": module, "entry_point": "h_main"}
+        label="psrao:test-harness",
+        layout="auto",
+        compute={"module": module, "entry_point": "h_main"},
     )
 
 
@@ -142,7 +144,7 @@ def run(source: str, kernel: str, inputs: np.ndarray, nout: int) -> np.ndarray:
 def run_lib(
     name: str, kernel: str, inputs: np.ndarray, nout: int, defines=None, swap=None
 ) -> np.ndarray:
-    """:func:`run` on the renderer's source of ``name``; ``swap`` = {fn: naive WGSL} replaces functions."""
+    """:func:`run` on the renderer's source of ``name``; ``swap``: {fn: naive WGSL} to swap in."""
     src = library_source(name, defines)
     for fn, text in (swap or {}).items():
         src = replace_function(src, fn, text)
@@ -232,7 +234,9 @@ def pack(p, box_min, inv_extent, extent, bits, swap=None):
     """ps_pack_vertex then ps_unpack_vertex: (words uint32 (n,), decoded float32 (n, 3))."""
     p = np.asarray(p, np.float32).reshape(-1, 3)
     n = len(p)
-    cols = [np.broadcast_to(np.asarray(v, np.float32), (n, 3)) for v in (box_min, inv_extent, extent)]
+    cols = [
+        np.broadcast_to(np.asarray(v, np.float32), (n, 3)) for v in (box_min, inv_extent, extent)
+    ]
     b = np.broadcast_to(np.asarray(bits, np.uint32), (n, 3))
     inp = np.concatenate([as_words(p), *(as_words(np.ascontiguousarray(c)) for c in cols), b], 1)
     out = run_lib("lib_pack.wgsl", K_PACK, inp, 4, swap=swap)
@@ -300,14 +304,17 @@ fn h_kernel(i: u32) {
 
 def disk(u, swap=None):
     """ps_concentric_disk and ps_cosine_hemisphere at float32 points u (n, 2)."""
-    out = f32(run_lib("lib_sampling.wgsl", K_DISK, np.asarray(u, np.float32).reshape(-1, 2), 5, swap=swap))
+    out = f32(
+        run_lib("lib_sampling.wgsl", K_DISK, np.asarray(u, np.float32).reshape(-1, 2), 5, swap=swap)
+    )
     return out[:, :2], out[:, 2:5]
 
 
 K_CAMERA = """
 fn h_kernel(i: u32) {
     let size = vec2u(h_u(i, 2u), h_u(i, 3u));
-    h_put_v3(i, 0u, ps_camera_dir(h_v2(i, 0u), vec2f(size), h_v3(i, 4u), h_v3(i, 7u), h_v3(i, 10u)));
+    let d = ps_camera_dir(h_v2(i, 0u), vec2f(size), h_v3(i, 4u), h_v3(i, 7u), h_v3(i, 10u));
+    h_put_v3(i, 0u, d);
     let t = vec2i(bitcast<i32>(h_u(i, 13u)), bitcast<i32>(h_u(i, 14u)));
     h_put_u(i, 3u, select(0u, 1u, ps_in_bounds(t, size)));
 }

@@ -90,7 +90,9 @@ def pcg(v):
     v = np.asarray(v, np.uint64)
     m = np.uint64(0xFFFFFFFF)
     state = (v * np.uint64(747796405) + np.uint64(2891336453)) & m
-    word = (((state >> ((state >> np.uint64(28)) + np.uint64(4))) ^ state) * np.uint64(277803737)) & m
+    word = (
+        ((state >> ((state >> np.uint64(28)) + np.uint64(4))) ^ state) * np.uint64(277803737)
+    ) & m
     return ((word >> np.uint64(22)) ^ word).astype(np.uint32)
 
 
@@ -141,9 +143,7 @@ def chi_square_cosine(dirs: np.ndarray, n_r: int = 9, n_phi: int = 13):
     d = np.asarray(dirs, np.float64)
     r2v = np.clip(d[:, 0] ** 2 + d[:, 1] ** 2, 0, 1 - 1e-16)
     phi = np.mod(np.arctan2(d[:, 1], d[:, 0]), 2 * np.pi)
-    hist, _, _ = np.histogram2d(
-        r2v, phi, bins=[n_r, n_phi], range=[[0, 1], [0, 2 * np.pi]]
-    )
+    hist, _, _ = np.histogram2d(r2v, phi, bins=[n_r, n_phi], range=[[0, 1], [0, 2 * np.pi]])
     expected = len(d) / (n_r * n_phi)
     stat = float(((hist - expected) ** 2 / expected).sum())
     return stat, n_r * n_phi - 1

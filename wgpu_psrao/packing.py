@@ -24,7 +24,9 @@ def quantize(x: np.ndarray, k: int) -> np.ndarray:
     xc = np.where(np.isneginf(x), np.float32(0), xc)
     q = np.floor(np.float32(0.5) + np.float32(mask) * xc)  # float32 arithmetic, as the GPU
     # f32(mask) rounds up to 2^k for k > 24; the GPU's u32() then clamps like this min.
-    return np.minimum(q.astype(np.float64), mask).astype(np.uint32)
+    # (WGSL's u32() clamps 2^32 to 2^32 - 256; x >= 1 is set to the mask exactly on both sides.)
+    q = np.minimum(q.astype(np.float64), mask)
+    return np.where(xc >= 1, mask, q).astype(np.uint32)
 
 
 def pack_vertices(p: np.ndarray, box_min, inv_extent, bits) -> np.ndarray:

@@ -106,11 +106,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let jitter = ps_unit(ps_pcg(h + i * 0x68bc21ebu));
         var last_id = own_id;
         for (var k = 0u; k < n_steps; k++) {
-            // The last step lands on the segment's end s1: the texels just before it
-            // show the occluder a ray hits at t close to R, and (k + jitter) / n
-            // never reached them, a bias that more steps did not remove
-            // (docs/robustness.md, fix 4).
-            let f = (f32(k) + jitter) / (f32(n_steps - 1u) + jitter);
+            let f = (f32(k) + jitter) / f32(n_steps);
             let at = vec2i(floor(mix(s0, s1, f)));
             if (!ps_in_bounds(at, size)) {
                 break;  // left the screen: nothing more is known along this direction

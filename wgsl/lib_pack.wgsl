@@ -21,7 +21,11 @@ fn ps_quantize(x: f32, k: u32) -> u32 {
         xc = select(0.0, 1.0, bits == 0x7f800000u);
     }
     // f32(mask) rounds up to 2^k for k > 24; the min keeps the field in range.
-    return min(u32(floor(0.5 + f32(mask) * xc)), mask);
+    let q = min(u32(floor(0.5 + f32(mask) * xc)), mask);
+    // At k = 32, f32(mask) = 2^32 and WGSL's u32() clamps it to 2^32 - 256, so
+    // x = 1 would decode to 0.99999994: the top end is set exactly instead
+    // (docs/robustness.md, fix 2).
+    return select(q, mask, xc >= 1.0);
 }
 
 fn ps_dequantize(q: u32, k: u32) -> f32 {

@@ -1,0 +1,265 @@
+"""End to end through the whole pipeline: analytic scenes, self-intersection, scale and
+distance invariance, garbage in the triangle storage. Tolerances: z_bound(n) sigma with
+sigma = sqrt(sum p (1 - p) / N) / pixels, plus bias bounds computed in tests/robust_scenes.py."""
+
+from __future__ import annotations
+
+import math
+
+import numerics_ref as ref
+import numpy as np
+import pytest
+import robust_scenes as S
+from robust_common import gpu
+
+from wgpu_psrao import oracles
+from wgpu_psrao.camera import Camera
+from wgpu_psrao.renderer import Renderer
+from wgpu_psrao.scene import Scene
+from wgpu_psrao.settings import Settings
+
+pytestmark = gpu
+
+STORAGES = ["float", "triangle-id", "packed"]
+N_TESTS = 15  # analytic-scene comparisons in this module (Bonferroni)
+
+
+def assert_matches(case, storage, **kw):
+    measured, (lo, hi), tol, npix = S.evaluate(case, storage, N_TESTS, **kw)
+    assert npix >= 200, f"only {npix} pixels see their whole occluder"
+    assert lo - tol <= measured <= hi + tol, (measured, lo, hi, tol)
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_floor_beside_wall(storage):
+    # catches: uniform (not cosine) weighting, double cosine, missing last march step
+    assert_matches(S.floor_wall_case(), storage)
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+@pytest.mark.parametrize("alpha", [60, 90, 120])
+def test_v_groove(storage, alpha):
+    # catches: an offset along t instead of the normal (grazing self-hits near the crease)
+    assert_matches(S.groove_case(alpha), storage)
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_ceiling(storage):
+    # catches: uniform instead of cosine weighting (oracle 1 - c instead of 1 - c^2)
+    assert_matches(S.ceiling_case(), storage)
+
+
+def test_groove_quadrature_tends_to_infinite_oracle():
+    for a in (60, 90, 120):
+        o, err = ref.groove_occlusion(1e-6, math.radians(a), 1.0, 0.0, n=1200)
+        assert abs(o - oracles.v_groove_occlusion(math.radians(a))) <= err + 2e-3
+
+
+# ---------------------------------------------------------------- self-intersection
+def tilted_plane(D):
+    n = np.array([0.3, 0.9, 0.2])
+    n /= np.linalg.norm(n)
+    e1 = np.cross(n, [0, 0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n, e1)
+    size = 400.0 * D
+    tris = oracles.quad_grid_triangles(-0.5 * size * (e1 + e2), size * e1, size * e2, 4)
+    return tris, n, e1
+
+
+PLANE_MODES = [
+    ("float", None),
+    ("triangle-id", None),
+    ("packed", (11, 11, 10)),
+    ("packed", (6, 6, 6)),
+    ("packed", (3, 3, 2)),
+]
+
+
+@pytest.mark.parametrize("storage,bits", PLANE_MODES, ids=lambda v: str(v))
+def test_lone_plane_zero_occlusion(storage, bits):
+    # catches: a fixed t-epsilon / no normal offset (self-hits at grazing views and far away)
+    r = None
+    for D in (1e-2, 1.0, 1e2, 1e4):
+        tris, n, e1 = tilted_plane(D)
+        for elev in (30.0, 2.0):
+            el = math.radians(elev)
+            eye = D * (math.sin(el) * n + math.cos(el) * e1)
+            cam = Camera(eye=tuple(eye), target=(0, 0, 0), up=tuple(n), fov_y=60)
+            s = Settings(
+                width=64,
+                height=48,
+                storage=storage,
+                bits=bits or (11, 11, 10),
+                samples=16,
+                steps=32,
+                radius=0.2 * D,
+                blur=False,
+            )
+            scene = Scene.from_triangles(tris, cam)
+            if r is None:
+                r = Renderer(scene, s)
+            else:
+                r.set_scene(scene)
+            r.render(settings=s, camera=cam, outputs=("ao", "surface"))
+            mask = r.surface()[0]
+            ao = r.ao()
+            assert mask.sum() > 100
+            assert np.all(ao[mask] == 1.0), (D, elev, int((ao[mask] < 1).sum()))
+
+
+# ---------------------------------------------------------------- invariance
+def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None):
+    c = S.floor_wall_case()
+    sh = np.asarray(shift)
+    tris = c.tris * scale + sh
+    cam = Camera(
+        eye=tuple(np.asarray(c.cam.eye) * scale + sh),
+        target=tuple(np.asarray(c.cam.target) * scale + sh),
+        up=c.cam.up,
+        fov_y=c.cam.fov_y,
+    )
+    s = Settings(
+        width=S.W,
+        height=S.H,
+        storage=storage,
+        samples=32,
+        steps=64,
+        radius=c.radius * scale,
+        blur=False,
+    )
+    scene = Scene.from_triangles(tris, cam)
+    if r is None:
+        r = Renderer(scene, s)
+    else:
+        r.set_scene(scene)
+    r.render(settings=s, camera=cam, outputs=("ao", "surface"))
+    return r, r.ao().astype(np.float64), r.surface()[0]
+
+
+def same_ao(a, b, mask, samples=32):
+    """Both estimate the same A per pixel with the same directions: differences are
+    flips of single directions; the means must agree within two independent sigmas."""
+    p = 1 - 0.5 * (a[mask] + b[mask])
+    sigma = math.sqrt(2 * np.sum(p * (1 - p)) / samples) / mask.sum()
+    return abs(a[mask].mean() - b[mask].mean()) <= ref.z_bound(6) * sigma
+
+
+@pytest.mark.parametrize("storage", ["float", "packed"])
+def test_scale_invariance(storage):
+    # catches: an absolute epsilon anywhere (offset, det, t range)
+    r, a, m = floor_wall_render(1.0, storage=storage)
+    for k in (1024.0, 1000.0, 1e-3):
+        r, b, m2 = floor_wall_render(k, storage=storage, r=r)
+        assert (m == m2).mean() > 0.99
+        mm = m & m2
+        if k == 1024.0:  # a power of two scales every float operation exactly
+            np.testing.assert_array_equal(a[mm], b[mm])
+        assert same_ao(a, b, mm)
+
+
+@pytest.mark.parametrize("storage", ["float", "triangle-id", "packed"])
+def test_far_from_origin(storage):
+    # catches: world-space float32 positions (rounding at 1e5 is 8e-3, the scene's detail)
+    r, a, m = floor_wall_render(storage=storage)
+    for shift in ((1e4, -3e3, 5e4), (123456.789, 0.0, -98765.4321), (1e6, 1e6, 1e6)):
+        r, b, m2 = floor_wall_render(shift=shift, storage=storage, r=r)
+        mm = m & m2
+        assert (m == m2).mean() > 0.99
+        assert same_ao(a, b, mm)
+
+
+# ---------------------------------------------------------------- garbage storage
+GARBAGE = np.array(
+    [0x7FC00000, 0x7F800000, 0xFF800000, 0xFFFFFFFF, 0x7F7FFFFF, 0x00000001, 0x80000000, 0],
+    np.uint32,
+)
+
+
+FILL = """
+@group(0) @binding(0) var<storage, read> words: array<u32>;
+@group(0) @binding(1) var dst: texture_storage_2d<{fmt}, write>;
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) g: vec3u) {{
+    let size = textureDimensions(dst);
+    if (g.x >= size.x || g.y >= size.y) {{ return; }}
+    let i = (g.y * size.x + g.x) * {comps}u;
+    {store}
+}}
+"""
+
+
+def fill_texture(device, tex, data, name):
+    """Write raw words into a storage-usable texture (the triangle storage has no COPY_DST)."""
+    import wgpu
+
+    fmt = {"tri_id": "r32uint", "tri_packed": "rgba32uint"}.get(name, "rgba32float")
+    comps = 1 if name == "tri_id" else 4
+    if fmt == "rgba32float":
+        store = (
+            "textureStore(dst, g.xy, bitcast<vec4f>(vec4u(words[i], words[i + 1u], "
+            "words[i + 2u], words[i + 3u])));"
+        )
+    elif comps == 4:
+        store = (
+            "textureStore(dst, g.xy, vec4u(words[i], words[i + 1u], words[i + 2u], words[i + 3u]));"
+        )
+    else:
+        store = "textureStore(dst, g.xy, vec4u(words[i], 0u, 0u, 0u));"
+    code = FILL.format(fmt=fmt, comps=comps, store=store)
+    pipe = device.create_compute_pipeline(
+        layout="auto",
+        compute={"module": device.create_shader_module(code=code), "entry_point": "main"},
+    )
+    buf = device.create_buffer_with_data(data=data.tobytes(), usage=wgpu.BufferUsage.STORAGE)
+    bg = device.create_bind_group(
+        layout=pipe.get_bind_group_layout(0),
+        entries=[
+            {"binding": 0, "resource": {"buffer": buf, "offset": 0, "size": buf.size}},
+            {"binding": 1, "resource": tex.create_view()},
+        ],
+    )
+    enc = device.create_command_encoder()
+    cp = enc.begin_compute_pass()
+    cp.set_pipeline(pipe)
+    cp.set_bind_group(0, bg)
+    cp.dispatch_workgroups((data.shape[1] + 7) // 8, (data.shape[0] + 7) // 8, 1)
+    cp.end()
+    device.queue.submit([enc.finish()])
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_nan_inf_in_triangle_storage(storage):
+    # catches: min/max/clamp trusted on NaN (the final clamp leaks NaN), unchecked ids
+    c = S.floor_wall_case()
+    s = Settings(width=64, height=48, storage=storage, samples=16, steps=32, radius=1.0, blur=False)
+    r = Renderer(Scene.from_triangles(c.tris, c.cam), s)
+    r.render(outputs=("ao", "surface"))
+    rng = np.random.default_rng(0)
+    w, h = 64, 48
+    names = {
+        "float": ["tri_v0", "tri_v1", "tri_v2"],
+        "packed": ["tri_packed"],
+        "triangle-id": ["tri_id"],
+    }[storage]
+    for name in names:
+        tex = r.res.get(name)
+        comps = 1 if name == "tri_id" else 4
+        data = GARBAGE[rng.integers(0, len(GARBAGE), (h, w, comps))]
+        if name == "tri_packed":
+            data[..., 3] = rng.integers(1, 2**32, (h, w), dtype=np.uint64).astype(np.uint32)
+        if name == "tri_id":
+            data[..., 0] = np.where(
+                rng.uniform(size=(h, w)) < 0.5,
+                0xFFFFFFFF,
+                rng.integers(len(c.tris) + 1, 2**31, (h, w)),
+            )
+        fill_texture(r.device, tex, data, name)
+        back = r.read_texture(name).reshape(h, w, comps)
+        np.testing.assert_array_equal(np.ascontiguousarray(back).view(np.uint32), data)
+    res = r.render(settings=s.replace(seed=7), outputs=("ao", "surface"))
+    assert "ao" in res.passes and "triangle" not in res.passes and "surface" not in res.passes
+    ao = r.ao()
+    bits = ao.view(np.uint32)
+    assert np.all((bits & 0x7F800000) != 0x7F800000), "NaN/Inf in the AO"
+    assert np.all((ao >= 0) & (ao <= 1))

@@ -295,10 +295,17 @@ def test_image_over_the_texture_limit_is_refused():
 @pytest.mark.gpu
 @pytest.mark.slow
 def test_five_million_triangles_render():
-    n = 1581  # 2 * 1581^2 = 5.0M triangles
-    scene = Scene.from_triangles(
-        plane_triangles(10.0, divisions=n), Camera((0, 5, 5), (0, 0, 0), (0, 1, 0), 45.0)
-    )
+    from wgpu_psrao.scene import Mesh
+
+    n = 1582  # an indexed grid: 2 * 1582^2 = 5.005M triangles, 2.5M shared vertices
+    g = np.linspace(-5.0, 5.0, n + 1)
+    xx, zz = np.meshgrid(g, g, indexing="xy")
+    positions = np.stack([xx.ravel(), np.zeros(xx.size), zz.ravel()], axis=1)
+    i = np.arange(n)
+    a = (i[None, :] + (n + 1) * i[:, None]).ravel()
+    quads = np.stack([a, a + n + 1, a + 1, a + 1, a + n + 1, a + n + 2], axis=1)
+    mesh = Mesh("grid", positions, quads.reshape(-1, 3).astype(np.uint32))
+    scene = Scene(Camera((0, 5, 5), (0, 0, 0), (0, 1, 0), 45.0).validate(), [mesh])
     assert scene.triangle_count >= 5_000_000
     r = Renderer(scene, Settings(width=32, height=24, samples=2, steps=2, storage="triangle-id"))
     r.render(outputs=("ao", "surface"))

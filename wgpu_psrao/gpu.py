@@ -10,9 +10,18 @@ from __future__ import annotations
 import os
 import tempfile
 from dataclasses import dataclass, field
-from typing import ClassVar
 
 from .errors import DeviceError
+
+# bytes per texel of every texture format the renderer uses
+FORMAT_BYTES = {
+    "depth32float": 4,
+    "r32uint": 4,
+    "r32float": 4,
+    "rgba8unorm": 4,
+    "rgba32uint": 16,
+    "rgba32float": 16,
+}
 
 NO_ADAPTER_HELP = (
     "no GPU adapter found: install a Vulkan driver (on Debian/Ubuntu without a GPU: "
@@ -111,15 +120,6 @@ def _create_context(without_features: tuple[str, ...] = (), limits_override=None
 class ResourceTracker:
     """Creates labelled buffers and textures and keeps count of their bytes."""
 
-    _BPP: ClassVar[dict[str, int]] = {
-        "depth32float": 4,
-        "r32uint": 4,
-        "r32float": 4,
-        "rgba8unorm": 4,
-        "rgba32uint": 16,
-        "rgba32float": 16,
-    }
-
     def __init__(self, device) -> None:
         self.device = device
         self.items: dict[str, tuple[object, int]] = {}
@@ -130,7 +130,7 @@ class ResourceTracker:
         tex = self.device.create_texture(
             label=f"psrao:{name}", size=(size[0], size[1], 1), format=fmt, usage=usage
         )
-        self.items[name] = (tex, size[0] * size[1] * self._BPP[fmt])
+        self.items[name] = (tex, size[0] * size[1] * FORMAT_BYTES[fmt])
         self.created += 1
         return tex
 

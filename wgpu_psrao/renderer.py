@@ -16,22 +16,13 @@ import numpy as np
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
 from .frame import TEXTURES, FramePlan, make_plan, pass_writes
-from .gpu import GpuContext, ResourceTracker, get_context
+from .gpu import FORMAT_BYTES, GpuContext, ResourceTracker, get_context
 from .passes import AO_PASSES, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
 from .passes.base import layout_entry
 from .scene import Scene
 from .settings import Settings
 from .shaders import compile_shader
 from .structs import FRAME_PARAMS
-
-_BPP = {
-    "depth32float": 4,
-    "r32uint": 4,
-    "r32float": 4,
-    "rgba8unorm": 4,
-    "rgba32uint": 16,
-    "rgba32float": 16,
-}
 
 
 @dataclass
@@ -267,7 +258,7 @@ class Renderer:
     def memory_estimate(plan: FramePlan) -> dict[str, int]:
         """Bytes each texture of ``plan`` needs, computed before allocating."""
         w, h = plan.size
-        return {name: w * h * _BPP[TEXTURES[name]] for name in plan.textures()}
+        return {name: w * h * FORMAT_BYTES[TEXTURES[name]] for name in plan.textures()}
 
     # ------------------------------------------------------------------ render
     def plan(
@@ -409,7 +400,7 @@ class Renderer:
     def read_texture(self, name: str) -> np.ndarray:
         fmt = TEXTURES[name]
         w, h = self._textures_size
-        bpp = _BPP[fmt]
+        bpp = FORMAT_BYTES[fmt]
         data = self.device.queue.read_texture(
             {"texture": self.res.get(name)},
             {"bytes_per_row": w * bpp, "rows_per_image": h},

@@ -19,24 +19,31 @@ fn ps_permute(v: vec3f, kx: u32, ky: u32, kz: u32) -> vec3f {
     return vec3f(ps_component(v, kx), ps_component(v, ky), ps_component(v, kz));
 }
 
-// A triangle is degenerate when its edges are parallel to within float32 rounding
-// (sin of the angle between them below 2^-20, about 1e-6) or not finite. The
-// edges are scaled by their largest component first, so the test is the same at
-// every scale (no absolute epsilon). Without it, a ray through an exactly
-// collinear triangle such as (0,0,0), (1,1,1), (0.5,0.5,0.5) hit it: after the
-// shear the three edge functions are rounding noise of one sign and det != 0.
-fn ps_is_degenerate(p0: vec3f, p1: vec3f, p2: vec3f) -> bool {
+// Cross product of a triangle's edges, each scaled by its largest component first
+// so that neither tiny (1e-20) nor huge (1e20) triangles underflow or overflow and
+// the test below is the same at every scale (no absolute epsilon); 0 when the
+// triangle is degenerate: edges parallel to within float32 rounding (sin of the
+// angle between them below 2^-20, about 1e-6) or not finite. Without it, a ray
+// through an exactly collinear triangle such as (0,0,0), (1,1,1), (0.5,0.5,0.5)
+// hit it: after the shear the three edge functions are rounding noise of one
+// sign and det != 0 (docs/robustness.md, fix 1).
+fn ps_scaled_cross(p0: vec3f, p1: vec3f, p2: vec3f) -> vec3f {
     let e1 = p1 - p0;
     let e2 = p2 - p0;
     let m1 = max(abs(e1.x), max(abs(e1.y), abs(e1.z)));
     let m2 = max(abs(e2.x), max(abs(e2.y), abs(e2.z)));
     if (!(m1 > 0.0 && m2 > 0.0 && ps_is_finite(m1) && ps_is_finite(m2))) {
-        return true;
+        return vec3f(0.0);
     }
     let a = e1 / m1;
     let b = e2 / m2;
     let c = cross(a, b);
-    return !(dot(c, c) > 9.094947e-13 * dot(a, a) * dot(b, b));  // 2^-40 = (2^-20)^2
+    let ok = dot(c, c) > 9.094947e-13 * dot(a, a) * dot(b, b);  // 2^-40 = (2^-20)^2
+    return select(vec3f(0.0), c, ok);
+}
+
+fn ps_is_degenerate(p0: vec3f, p1: vec3f, p2: vec3f) -> bool {
+    return all(ps_scaled_cross(p0, p1, p2) == vec3f(0.0));
 }
 
 // Watertight ray-triangle test: Woop, Benthin, Wald 2013, "Watertight
@@ -85,23 +92,13 @@ fn ps_intersect_triangle(o: vec3f, d: vec3f, p0: vec3f, p1: vec3f, p2: vec3f, t_
     return -1.0;
 }
 
-// Unit geometric normal of a triangle, or 0 for a degenerate one. The edges are
-// scaled by their largest component first so that neither tiny (1e-20) nor huge
-// (1e20) triangles underflow or overflow in the cross product.
+// Unit geometric normal of a triangle, or 0 for a degenerate one.
 fn ps_triangle_normal(p0: vec3f, p1: vec3f, p2: vec3f) -> vec3f {
-    var e1 = p1 - p0;
-    var e2 = p2 - p0;
-    let m1 = max(abs(e1.x), max(abs(e1.y), abs(e1.z)));
-    let m2 = max(abs(e2.x), max(abs(e2.y), abs(e2.z)));
-    if (!(m1 > 0.0 && m2 > 0.0 && ps_is_finite(m1) && ps_is_finite(m2))) {
+    let c = ps_scaled_cross(p0, p1, p2);
+    if (all(c == vec3f(0.0))) {
         return vec3f(0.0);
     }
-    let c = cross(e1 / m1, e2 / m2);
-    let l2 = dot(c, c);
-    if (!(l2 > 1e-30 && ps_is_finite(l2))) {
-        return vec3f(0.0);
-    }
-    return c * inverseSqrt(l2);
+    return c * inverseSqrt(dot(c, c));
 }
 
 // Ray against the plane of a triangle (no edge tests): the pixel's own

@@ -121,9 +121,7 @@ def metadata(renderer, frame, settings) -> dict:
     cam = renderer.camera
     w, h = settings.width, settings.height
     params = renderer.frame_params(settings)
-    near = float(params["near"])
-    rel = renderer._positions64 - np.asarray(cam.eye)
-    far = float(np.linalg.norm(rel, axis=1).max()) * 1.01
+    near, far = renderer.clip_planes()
     return {
         "width": w,
         "height": h,

@@ -124,6 +124,7 @@ class ResourceTracker:
         self.device = device
         self.items: dict[str, tuple[object, int]] = {}
         self.created = 0  # lifetime count: a steady frame loop must not grow it
+        self._generation: dict[str, int] = {}  # which creation of a name is live
 
     def texture(self, name: str, size: tuple[int, int], fmt: str, usage: int):
         self.release(name)
@@ -131,7 +132,7 @@ class ResourceTracker:
             label=f"psrao:{name}", size=(size[0], size[1], 1), format=fmt, usage=usage
         )
         self.items[name] = (tex, size[0] * size[1] * FORMAT_BYTES[fmt])
-        self.created += 1
+        self._created(name)
         return tex
 
     def buffer(self, name: str, size: int, usage: int, data: bytes | None = None):
@@ -142,8 +143,16 @@ class ResourceTracker:
         else:
             buf = self.device.create_buffer(label=f"psrao:{name}", size=size, usage=usage)
         self.items[name] = (buf, buf.size)
-        self.created += 1
+        self._created(name)
         return buf
+
+    def _created(self, name: str) -> None:
+        self.created += 1
+        self._generation[name] = self.created
+
+    def generation(self, name: str) -> int:
+        """Changes whenever ``name`` is (re)created: part of every bind group's key."""
+        return self._generation[name]
 
     def get(self, name: str):
         return self.items[name][0]

@@ -90,6 +90,7 @@ class Renderer:
         self.scene = scene
         self.camera = scene.camera
         self._positions64 = positions
+        self._bounds = (positions.min(axis=0), positions.max(axis=0))
         self.triangle_count = int(indices.shape[0])
         self.mesh_offsets = offsets
         self.res.buffer("positions", positions.shape[0] * 12, _usage("STORAGE", "COPY_DST"))
@@ -120,14 +121,27 @@ class Renderer:
     # --------------------------------------------------------------- uniforms
     def packing_frame(self) -> tuple[np.ndarray, np.ndarray]:
         """Box holding every vertex, camera-relative, as float32 (min, extent)."""
-        rel = self._positions64 - np.asarray(self.camera.eye, dtype=np.float64)
-        lo, hi = rel.min(axis=0), rel.max(axis=0)
+        eye = np.asarray(self.camera.eye, dtype=np.float64)
+        # min(p - eye) == fl(min(p) - eye): subtraction is monotonic, so the world
+        # bounds (computed once per scene) give the camera-relative ones exactly.
+        lo, hi = self._bounds[0] - eye, self._bounds[1] - eye
         span = hi - lo
         # A flat scene has zero extent along an axis; keep the box non-degenerate.
         span = np.maximum(span, max(span.max(), 1e-30) * 1e-6)
         lo32 = np.nextafter(lo.astype(np.float32), np.float32(-np.inf))
         ext32 = np.nextafter((span * (1 + 1e-6)).astype(np.float32), np.float32(np.inf))
         return lo32, ext32
+
+    def _box_corners(self) -> np.ndarray:
+        lo, hi = self._bounds
+        return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)])
+
+    def clip_planes(self) -> tuple[float, float]:
+        """Near and far distances: far just beyond the scene's farthest box corner,
+        near 1e-5 of it (reverse-Z float depth keeps precision over that range)."""
+        rel = self._box_corners() - np.asarray(self.camera.eye)
+        far = max(float(np.linalg.norm(rel, axis=1).max()) * 1.01, 1e-30)
+        return far * 1e-5, far
 
     def self_offset(self, settings: Settings) -> float:
         """Secondary-ray offset along the normal: the error bound of the stored geometry.
@@ -151,11 +165,9 @@ class Renderer:
         cam = self.camera
         u = FRAME_PARAMS.zeros()
         lo, ext = self.packing_frame()
-        rel = self._positions64 - np.asarray(cam.eye)
-        f = cam.basis()[2]
-        depths = rel @ f
-        far = max(float(np.linalg.norm(rel, axis=1).max()) * 1.01, 1e-30)
-        near = far * 1e-5
+        near, far = self.clip_planes()
+        corners = self._box_corners() - np.asarray(cam.eye)
+        depths = corners @ cam.basis()[2]
         proj = cam.projection(w / h, near, far)
         view_proj = proj @ cam.view_rotation()
         u["view_proj"] = view_proj.T.astype(np.float32)  # numpy [col][row] = WGSL column-major
@@ -207,7 +219,9 @@ class Renderer:
 
     def bind_group(self, p: Pass, plan: FramePlan, pipeline):
         bindings = p.bindings(plan)
-        key = (p.pipeline_key(plan), self._geometry_version, self._textures_size)
+        # keyed by the live creation of every bound resource: a re-created buffer or
+        # texture (a resize, a new scene, a pass's own buffers) gets a new bind group
+        key = (p.pipeline_key(plan), tuple(self.res.generation(b.resource) for b in bindings))
         if key not in self._bind_groups:
             entries = []
             for b in bindings:

@@ -21,7 +21,7 @@ from .errors import culprit
 STORAGE_MODES = ("packed", "float", "triangle-id")
 FALLOFFS = ("none", "linear", "quadratic")
 VIEWS = ("final", "ao", "normal", "depth", "ids", "vertex0", "vertex1", "vertex2")
-METHODS = ("psrao",)
+METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
 
 # Stages in frame order; a setting invalidates its stage and every later one.
 STAGES = ("triangle", "surface", "ao", "blur", "composite")

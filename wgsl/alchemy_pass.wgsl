@@ -15,7 +15,8 @@
 // The falloff setting is not used: the (R^2 - v.v)^3 weight is the method's own.
 //! include "lib_screen.wgsl"
 
-const SAO_SIGMA: f32 = 1.0;
+// Intensity sigma, in units of R (see AlchemyPass.SIGMA for the calibration).
+override SAO_SIGMA: f32 = 1.0;
 const GOLDEN_ANGLE: f32 = 2.39996322972865332;
 
 @compute @workgroup_size(8, 8)
@@ -44,7 +45,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     // Per-pixel rotation of the spiral in turns, kept in [0, 1) so the angle
     // below stays small enough for accurate sin/cos after reduction.
     let rot = ps_unit(ps_pcg(h));
-    let samples = max(ps_frame.samples, 1u);
+    let samples = max(ps_frame_counts.samples, 1u);
     var sum = 0.0;
     for (var i = 0u; i < samples; i++) {
         let alpha = (f32(i) + 0.5) / f32(samples);

@@ -62,7 +62,7 @@ fn ps_ss_surface_depth_along(q: vec3f, texel: vec2i) -> f32 {
     let dir = normalize(q);
     let denom = dot(sn.xyz, dir);
     let num = dot(sn.xyz, sp.xyz);
-    if (abs(denom) > 0.05) {
+    if (abs(denom) > 1e-3) {
         let t = num / denom;
         if (t > 0.0 && ps_is_finite(t)) {
             return t * dot(dir, ps_ss_forward());
@@ -74,4 +74,25 @@ fn ps_ss_surface_depth_along(q: vec3f, texel: vec2i) -> f32 {
 // Per-pixel noise shared by the peers: a hash of the pixel and the seed.
 fn ps_ss_noise(gid: vec2u) -> u32 {
     return ps_hash3(gid.x, gid.y, ps_frame.seed);
+}
+
+// The surface point seen through the continuous pixel position `px`, taken on
+// the plane of the triangle stored at `texel` (the texel containing px). A
+// march along an exact screen line then samples exactly the slice plane; the
+// texel centre alone is up to half a pixel off it, which on a grazing plane
+// tilts the horizon by many degrees at the first steps. Falls back to the
+// texel's own point at grazing planes (|n . d| <= 1e-3).
+fn ps_ss_surface_point(px: vec2f, texel: vec2i) -> vec3f {
+    let sp = ps_ss_position(texel);
+    let sn = ps_ss_normal(texel);
+    let size = vec2f(ps_frame.size);
+    let dir = ps_camera_dir(px, size, ps_frame.ray_x.xyz, ps_frame.ray_y.xyz, ps_frame.ray_z.xyz);
+    let denom = dot(sn.xyz, dir);
+    if (abs(denom) > 1e-3) {
+        let t = dot(sn.xyz, sp.xyz) / denom;
+        if (t > 0.0 && ps_is_finite(t)) {
+            return dir * t;
+        }
+    }
+    return sp.xyz;
 }

@@ -35,7 +35,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let h = ps_ss_noise(gid.xy);
     let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
     let jitter = ps_unit(ps_pcg(h ^ 0x85ebca6bu));
-    let samples = max(ps_frame.samples, 1u);
+    let samples = max(ps_frame_counts.samples, 1u);
     var occlusion = 0.0;
     for (var i = 0u; i < samples; i++) {
         let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));

@@ -17,12 +17,21 @@ from .base import Binding, Pass, storage_bindings
 from .blur import BlurPass
 from .composite import CompositePass
 from .occlusion import AoPass
+from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass
+from .rtao import RtaoPass
 from .surface import SurfacePass
 from .triangle import TrianglePass
 
 # The AO pass of each method (settings.METHODS); every one reads the same first
 # passes (triangle, surface) and writes the "ao" texture.
-AO_PASSES: dict[str, type[Pass]] = {"psrao": AoPass}
+AO_PASSES: dict[str, type[Pass]] = {
+    "psrao": AoPass,
+    "ssao": SsaoPass,
+    "hbao": HbaoPass,
+    "gtao": GtaoPass,
+    "alchemy": AlchemyPass,
+    "rtao": RtaoPass,
+}
 
 __all__ = [
     "AO_PASSES",

@@ -1,0 +1,121 @@
+// GTAO pass (compute): ground-truth ambient occlusion of Jimenez, Wu, Pesce,
+// Jarabo 2016 ("Practical Realtime Strategies for Accurate Indirect Occlusion",
+// SIGGRAPH course; Activision tech report ATVI-TR-16-01), structured as
+// XeGTAO's XeGTAO_MainPass (Intel, 2021): per slice (a screen direction phi,
+// rotated per pixel) the view vector v and the slice direction span a plane;
+// the normal projected into it has angle gamma from v and length |n_p|; the
+// horizon cosines on both sides are the maxima of dot(normalize(S - P), v) over
+// the samples S, starting at the tangent plane; the horizons are clamped to the
+// hemisphere around n_p and the cosine-weighted visibility of the slice is
+// integrated analytically:
+//     a = |n_p| / 4 * sum_{h in h0, h1} (cos gamma + 2 h sin gamma - cos(2 h - gamma)).
+// A = mean over slices: an estimate of the cosine-weighted A(x) of method.md
+// wherever the depth buffer shows the occluders (it assumes them infinitely
+// thick: a thin pole in front of a wall darkens the wall, the halo).
+// Mapping: samples = slices; steps = samples per side of a slice (2 * steps taps
+// per slice), placed at s^2 * projected radius (XeGTAO's sample distribution
+// power 2), s = (k + jitter) / steps, at least 1.3 px from the centre;
+// radius = R, a sample farther than R is ignored (falloff none) or weighted by
+// the falloff, lerping its horizon cosine towards the tangent plane as XeGTAO's
+// falloff does. Each sample is the point under its exact (sub-texel) screen
+// position on the plane of the texel's stored triangle (ps_ss_surface_point),
+// so the samples lie in the slice plane.
+//! include "lib_screen.wgsl"
+
+// cos(gamma + 2 delta) for |gamma| <= pi/2, |delta| <= pi/2, with every sin/cos
+// argument inside [-pi, pi] (WGSL's accurate range).
+fn cos_gamma_2delta(gamma: f32, delta: f32) -> f32 {
+    return cos(gamma) * cos(2.0 * delta) - sin(gamma) * sin(2.0 * delta);
+}
+
+// XeGTAO's iarc term, with h = gamma + delta.
+fn iarc(gamma: f32, delta: f32) -> f32 {
+    let hh = gamma + delta;
+    return (cos(gamma) + 2.0 * hh * sin(gamma) - cos_gamma_2delta(gamma, delta)) * 0.25;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    let pos4 = ps_ss_position(texel);
+    if (pos4.w == 0.0) {
+        textureStore(out_ao, texel, vec4f(1.0));
+        return;
+    }
+    let p = pos4.xyz;
+    let nrm4 = ps_ss_normal(texel);
+    let n = nrm4.xyz;
+    let v = -normalize(p);  // towards the eye (the origin)
+    let right = ps_ss_right();
+    let up = ps_ss_up();
+    let r = ps_frame.radius;
+    let radius_px = r * ps_ss_pixels_per_unit(nrm4.w);
+    let slices = max(ps_frame_counts.samples, 1u);
+    let steps = max(ps_frame_counts.steps, 1u);
+    let centre = vec2f(gid.xy) + 0.5;
+    let h = ps_ss_noise(gid.xy);
+    let rot = ps_unit(ps_pcg(h));
+    let min_px = min(1.3, radius_px);
+    var visibility = 0.0;
+    for (var sl = 0u; sl < slices; sl++) {
+        // phi in [-pi/2, pi/2): half a turn covers every slice plane
+        let phi = (fract((f32(sl) + rot) / f32(slices)) - 0.5) * PS_PI;
+        let omega = vec2f(cos(phi), sin(phi));  // pixel space, y down
+        let dir_w = omega.x * right - omega.y * up;
+        let ortho = dir_w - dot(dir_w, v) * v;
+        let e1 = normalize(ortho);  // in the slice, perpendicular to v, towards +omega
+        let axis = cross(e1, v);
+        let np = n - axis * dot(n, axis);
+        let np_len = length(np);
+        if (!(np_len > 1e-6)) {
+            visibility += 1.0;  // normal along the slice axis: the slice sees nothing
+            continue;
+        }
+        let cos_n = clamp(dot(np, v) / np_len, 0.0, 1.0);
+        let gamma = select(-1.0, 1.0, dot(np, e1) >= 0.0) * acos(cos_n);
+        // tangent-plane horizons: angles gamma +- pi/2
+        let low_pos = -sin(gamma);  // cos(gamma + pi/2)
+        let low_neg = sin(gamma);  // cos(gamma - pi/2)
+        var hc_pos = low_pos;
+        var hc_neg = low_neg;
+        let jitter = ps_unit(ps_pcg(h + sl * 0x68bc21ebu));
+        for (var k = 0u; k < steps; k++) {
+            var s = (f32(k) + jitter) / f32(steps);
+            s = s * s;
+            let off = max(s * radius_px, min_px);
+            for (var side = 0u; side < 2u; side++) {
+                let sgn = select(-1.0, 1.0, side == 0u);
+                let spx = centre + sgn * off * omega;
+                let at = vec2i(floor(spx));
+                if (!ps_in_bounds(at, size)) {
+                    continue;
+                }
+                if (ps_ss_position(at).w == 0.0) {
+                    continue;
+                }
+                let delta = ps_ss_surface_point(spx, at) - p;
+                let dist = length(delta);
+                if (!(dist > 0.0)) {
+                    continue;
+                }
+                let wgt = ps_ss_weight(dist, r);
+                let shc = dot(delta / dist, v);
+                if (side == 0u) {
+                    hc_pos = max(hc_pos, mix(low_pos, shc, wgt));
+                } else {
+                    hc_neg = max(hc_neg, mix(low_neg, shc, wgt));
+                }
+            }
+        }
+        // horizon angles from v: + side positive, - side negative, clamped to the
+        // hemisphere around the projected normal
+        let d1 = min(acos(clamp(hc_pos, -1.0, 1.0)) - gamma, PS_PI * 0.5);
+        let d0 = max(-acos(clamp(hc_neg, -1.0, 1.0)) - gamma, -PS_PI * 0.5);
+        visibility += np_len * (iarc(gamma, d0) + iarc(gamma, d1));
+    }
+    textureStore(out_ao, texel, vec4f(clamp(visibility / f32(slices), 0.0, 1.0)));
+}

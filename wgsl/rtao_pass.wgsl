@@ -1,0 +1,116 @@
+// RTAO pass (compute): a full-scene GPU ray tracer with the reference's
+// estimator, the accuracy ceiling on the GPU. The BVH (wgpu_psrao/bvh.py,
+// binned SAH, built on the CPU) is traversed with a stack; triangles come from
+// the mesh buffers (camera-relative float32) and are tested with the watertight
+// test of lib_intersect. Directions and the ray origin are those of the psrao
+// pass (cosine-weighted R2 with a per-pixel shift; offset along the geometric
+// normal by the renderer's self_offset plus float32 rounding at |p|), so the
+// two differ only in which triangles they can see.
+// Mapping: samples = rays per pixel; steps unused; radius = ray length R.
+// falloff none: any hit ends a ray; otherwise the nearest hit is weighted.
+//! include "lib_screen.wgsl"
+//! include "lib_intersect.wgsl"
+//! include "lib_mesh.wgsl"
+
+@group(0) @binding(5) var<storage, read> bvh_nodes: array<vec4f>;
+@group(0) @binding(6) var<storage, read> bvh_order: array<u32>;
+
+const STACK_SIZE: u32 = 64u;
+
+// Slab test against [lo, hi], padded by a few ulps so rounding cannot cull a
+// box the ray grazes (the bounds are already rounded outwards on the CPU).
+fn hits_box(o: vec3f, inv: vec3f, lo: vec3f, hi: vec3f, t_max: f32) -> bool {
+    let t0 = (lo - o) * inv;
+    let t1 = (hi - o) * inv;
+    let tn = min(t0, t1);
+    let tf = max(t0, t1);
+    let t_near = max(max(tn.x, tn.y), max(tn.z, 0.0));
+    let t_far = min(min(tf.x, tf.y), min(tf.z, t_max));
+    return t_near <= t_far * 1.0000005;
+}
+
+// Nearest hit within t_max (any hit when FALLOFF == 0), or -1.
+fn trace(o: vec3f, d: vec3f, t_max_in: f32) -> f32 {
+    // 1/d with zero components replaced by a huge finite value (no Inf in WGSL)
+    let tiny = vec3f(1e-30);
+    let dd = select(d, select(-tiny, tiny, d >= vec3f(0.0)), abs(d) < tiny);
+    let inv = 1.0 / dd;
+    var t_max = t_max_in;
+    var best = -1.0;
+    var stack: array<u32, STACK_SIZE>;
+    var sp = 0u;
+    var node = 0u;
+    let n_nodes = arrayLength(&bvh_nodes) / 2u;
+    loop {
+        if (node >= n_nodes) {
+            break;
+        }
+        let a = bvh_nodes[2u * node];
+        let b = bvh_nodes[2u * node + 1u];
+        var descend = false;
+        if (hits_box(o, inv, a.xyz, b.xyz, t_max)) {
+            let first = bitcast<u32>(a.w);
+            let count = bitcast<u32>(b.w);
+            if (count == 0u) {
+                if (sp < STACK_SIZE) {
+                    stack[sp] = first + 1u;
+                    sp++;
+                }
+                node = first;
+                descend = true;
+            } else {
+                for (var k = 0u; k < count; k++) {
+                    let tri = ps_mesh_triangle(bvh_order[first + k]);
+                    let t = ps_intersect_triangle(o, d, tri.v0, tri.v1, tri.v2, t_max);
+                    if (t > 0.0) {
+                        best = t;
+                        t_max = t;
+                        if (FALLOFF == 0u) {
+                            return best;
+                        }
+                    }
+                }
+            }
+        }
+        if (!descend) {
+            if (sp == 0u) {
+                break;
+            }
+            sp--;
+            node = stack[sp];
+        }
+    }
+    return best;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    let pos4 = ps_ss_position(texel);
+    if (pos4.w == 0.0) {
+        textureStore(out_ao, texel, vec4f(1.0));
+        return;
+    }
+    let p = pos4.xyz;
+    let n = ps_ss_normal(texel).xyz;
+    let basis = ps_onb(n);
+    let r = ps_frame.radius;
+    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
+    let o = p + n * (ps_frame.self_offset + 4.0e-7 * scale);
+    let h = ps_ss_noise(gid.xy);
+    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let samples = max(ps_frame_counts.samples, 1u);
+    var occlusion = 0.0;
+    for (var i = 0u; i < samples; i++) {
+        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        let t = trace(o, w, r);
+        if (t > 0.0) {
+            occlusion += ps_ss_weight(t, r);
+        }
+    }
+    textureStore(out_ao, texel, vec4f(clamp(1.0 - occlusion / f32(samples), 0.0, 1.0)));
+}

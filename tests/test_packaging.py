@@ -1,0 +1,23 @@
+"""The wheel ships every subpackage and every shader and scene file."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_every_package_is_listed():
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    listed = set(cfg["packages"])
+    dirs = {cfg["package-dir"].get(p, p.replace(".", "/")) for p in listed}
+    found = {
+        "wgpu_psrao." + ".".join(p.parent.relative_to(ROOT / "wgpu_psrao").parts)
+        for p in (ROOT / "wgpu_psrao").rglob("__init__.py")
+        if p.parent != ROOT / "wgpu_psrao"
+    }
+    assert found <= listed, f"subpackages missing from pyproject: {sorted(found - listed)}"
+    assert {"wgsl", "app"} <= dirs
+    data = cfg["package-data"]
+    assert data["wgpu_psrao.wgsl"] == ["*.wgsl"] and data["wgpu_psrao.scenes"] == ["*.toml"]

@@ -348,7 +348,7 @@ fn h_kernel(i: u32) {
     h_put_f(i, 1u, e.x);
     h_put_f(i, 2u, e.y);
     let clip = vec4f(h_v3(i, 6u), h_f(i, 9u));
-    let s = to_pixel(clip, size);
+    let s = ps_clip_to_pixel(clip, size);
     h_put_f(i, 3u, s.x);
     h_put_f(i, 4u, s.y);
 }
@@ -356,7 +356,7 @@ fn h_kernel(i: u32) {
 
 
 def march_clip(a, b, size, clip=None, storage="float", swap=None):
-    """ps_clip_to_rect(a, b, size) -> (f, clipped end (n, 2)); to_pixel(clip, size) (n, 2)."""
+    """ps_clip_to_rect(a, b, size) -> (f, clipped end); ps_clip_to_pixel(clip, size) (n, 2)."""
     a = np.asarray(a, np.float32).reshape(-1, 2)
     n = len(a)
     b = np.broadcast_to(np.asarray(b, np.float32), (n, 2))

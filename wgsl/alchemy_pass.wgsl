@@ -36,8 +36,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let n = nrm4.xyz;
     let r = ps_frame.radius;
     let r2 = r * r;
-    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
-    let beta = 1.0e-4 * r + ps_frame.self_offset + 4.0e-7 * scale;
+    let beta = 1.0e-4 * r + ps_origin_offset(p);
     let eps = 0.01 * r2;
     let disk_px = r * ps_ss_pixels_per_unit(nrm4.w);
     let centre = vec2f(gid.xy) + 0.5;

@@ -4,35 +4,11 @@
 // radius R; at each step the stored triangle is fetched and intersected exactly.
 // The first hit within R occludes the direction. With falloff "none" the result
 // estimates A(x) = 1 - (1/pi) * integral V_R(x, w) (n . w) dw (method.md).
-//! include "lib_frame.wgsl"
+//! include "lib_ao.wgsl"
 //! include "lib_camera.wgsl"
 //! include "lib_intersect.wgsl"
 //! include "lib_sampling.wgsl"
 //! include "storage_{STORAGE}.wgsl"
-
-// 0: none, 1: linear 1 - t/R, 2: quadratic 1 - (t/R)^2. Compiled in, so the
-// unused weights are not in the pipeline.
-override FALLOFF: u32 = 0u;
-
-@group(0) @binding(20) var in_position: texture_2d<f32>;
-@group(0) @binding(21) var in_normal: texture_2d<f32>;
-@group(0) @binding(30) var out_ao: texture_storage_2d<r32float, write>;
-
-fn hit_weight(t: f32, r: f32) -> f32 {
-    if (FALLOFF == 1u) {
-        return clamp(1.0 - t / r, 0.0, 1.0);
-    }
-    if (FALLOFF == 2u) {
-        let x = t / r;
-        return clamp(1.0 - x * x, 0.0, 1.0);
-    }
-    return 1.0;
-}
-
-fn to_pixel(clip: vec4f, size: vec2f) -> vec2f {
-    let ndc = clip.xy / clip.w;
-    return vec2f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y);
-}
 
 // Largest f in [0, 1] with a + f (b - a) inside [0, size] (Liang-Barsky, with
 // a inside). Positive-form tests, so a NaN end point gives 0 (no march).
@@ -74,12 +50,10 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let near = ps_frame.near;
     let fsize = vec2f(size);
 
-    // Offset along the geometric normal by the error bound of the stored
-    // geometry (quantization, computed on the CPU) plus float32 rounding at |p|.
-    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
-    let o = p + n * (ps_frame.self_offset + 4.0e-7 * scale);
+    // Offset along the geometric normal by the error bound (lib_frame.wgsl).
+    let o = p + n * ps_origin_offset(p);
     let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
-    let s0 = to_pixel(clip_o, fsize);
+    let s0 = ps_clip_to_pixel(clip_o, fsize);
 
     let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
     let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
@@ -99,7 +73,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         }
         // Clip the screen segment to the viewport: steps outside it would read
         // nothing, so all S steps go to the part that can hit stored triangles.
-        let s1 = s0 + (to_pixel(clip_e, fsize) - s0) * ps_clip_to_rect(s0, to_pixel(clip_e, fsize), fsize);
+        let s1 = s0 + (ps_clip_to_pixel(clip_e, fsize) - s0) * ps_clip_to_rect(s0, ps_clip_to_pixel(clip_e, fsize), fsize);
         // Never more steps than texels on the segment: extra ones would refetch.
         let len_px = length(s1 - s0);
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
@@ -118,7 +92,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             last_id = tri.id;
             let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
             if (t > 0.0) {
-                occlusion += hit_weight(t, r);
+                occlusion += ps_hit_weight(t, r);
                 break;
             }
         }

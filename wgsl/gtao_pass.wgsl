@@ -102,7 +102,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 if (!(dist > 0.0)) {
                     continue;
                 }
-                let wgt = ps_ss_weight(dist, r);
+                let wgt = ps_hit_weight(dist, r);
                 let shc = dot(delta / dist, v);
                 if (side == 0u) {
                     hc_pos = max(hc_pos, mix(low_pos, shc, wgt));

@@ -90,7 +90,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             let tan_h = D.z / lxy;
             if (tan_h > tan_prev) {
                 let sin_h = tan_h * inverseSqrt(1.0 + tan_h * tan_h);
-                ao += ps_ss_weight(dist, r) * (sin_h - sin_prev);
+                ao += ps_hit_weight(dist, r) * (sin_h - sin_prev);
                 tan_prev = tan_h;
                 sin_prev = sin_h;
             }

@@ -1,32 +1,10 @@
 // Screen-space helpers shared by the peer AO passes (ssao, hbao, gtao, alchemy,
 // rtao): projection of camera-relative points to pixels, the view basis, the
 // G-buffer reads and the falloff weight. Prefix ps_ss_ (lib_screen).
-//! include "lib_frame.wgsl"
+//! include "lib_ao.wgsl"
 //! include "lib_camera.wgsl"
 //! include "lib_math.wgsl"
 //! include "lib_sampling.wgsl"
-
-@group(0) @binding(20) var in_position: texture_2d<f32>;
-@group(0) @binding(21) var in_normal: texture_2d<f32>;
-@group(0) @binding(30) var out_ao: texture_storage_2d<r32float, write>;
-
-// 0: none (hard cut-off at R: the exact A(x)), 1: linear 1 - t/R,
-// 2: quadratic 1 - (t/R)^2 (the settings' falloff; HBAO's paper uses 2).
-override FALLOFF: u32 = 0u;
-
-fn ps_ss_weight(t: f32, r: f32) -> f32 {
-    if (!(t <= r)) {
-        return 0.0;
-    }
-    if (FALLOFF == 1u) {
-        return clamp(1.0 - t / r, 0.0, 1.0);
-    }
-    if (FALLOFF == 2u) {
-        let x = t / r;
-        return clamp(1.0 - x * x, 0.0, 1.0);
-    }
-    return 1.0;
-}
 
 // Unit camera basis in the camera-relative space: right, up, forward.
 fn ps_ss_right() -> vec3f { return normalize(ps_frame.ray_x.xyz); }
@@ -37,9 +15,7 @@ fn ps_ss_forward() -> vec3f { return ps_frame.ray_z.xyz; }
 // camera-relative point; w of the result is the clip w (> near in front).
 fn ps_ss_project(q: vec3f) -> vec3f {
     let clip = ps_frame.view_proj * vec4f(q, 1.0);
-    let size = vec2f(ps_frame.size);
-    let ndc = clip.xy / clip.w;
-    return vec3f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y, clip.w);
+    return vec3f(ps_clip_to_pixel(clip, vec2f(ps_frame.size)), clip.w);
 }
 
 // Pixels per world unit, at linear view depth `depth`, in the image plane.

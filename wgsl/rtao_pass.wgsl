@@ -99,8 +99,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let n = ps_ss_normal(texel).xyz;
     let basis = ps_onb(n);
     let r = ps_frame.radius;
-    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
-    let o = p + n * (ps_frame.self_offset + 4.0e-7 * scale);
+    let o = p + n * ps_origin_offset(p);
     let h = ps_ss_noise(gid.xy);
     let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
     let samples = max(ps_frame_counts.samples, 1u);
@@ -109,7 +108,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
         let t = trace(o, w, r);
         if (t > 0.0) {
-            occlusion += ps_ss_weight(t, r);
+            occlusion += ps_hit_weight(t, r);
         }
     }
     textureStore(out_ao, texel, vec4f(clamp(1.0 - occlusion / f32(samples), 0.0, 1.0)));

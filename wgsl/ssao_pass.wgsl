@@ -30,8 +30,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let fwd = ps_ss_forward();
     let basis = ps_onb(n);
     let r = ps_frame.radius;
-    let scale = max(abs(p.x), max(abs(p.y), abs(p.z)));
-    let bias = ps_frame.self_offset + 4.0e-7 * scale;
+    let bias = ps_origin_offset(p);
     let h = ps_ss_noise(gid.xy);
     let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
     let jitter = ps_unit(ps_pcg(h ^ 0x85ebca6bu));

@@ -23,6 +23,7 @@ import numpy as np
 from wgpu_psrao.errors import DeviceError, InputError, PsraoError
 from wgpu_psrao.settings import Settings
 
+from .specs import GUI_SPECS
 from .views import ERROR_VIEW, ErrorHeatmap, reference_key
 
 WINDOW_SIZE = (1040, 680)
@@ -185,7 +186,8 @@ class GuiApp:
         self._dirty = True
 
     def set_resolution_scale(self, scale: float) -> None:
-        self.resolution_scale = float(min(max(scale, 0.125), 1.0))
+        rs = GUI_SPECS["resolution_scale"]
+        self.resolution_scale = float(min(max(scale, rs["lo"]), rs["hi"]))
         self._dirty = True
 
     def request_reference(self) -> None:
@@ -430,13 +432,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="scripted run: PNG of the window including the panel after the last frame "
         "(with --frames; 3 frames when --frames is not given)",
     )
+    rs = GUI_SPECS["resolution_scale"]
     parser.add_argument(
         "--resolution-scale",
         dest="resolution_scale",
         type=float,
-        default=0.5,
+        default=rs["default"],
         metavar="S",
-        help="render size relative to the window's view area [0.125..1; default 0.5]",
+        help=f"{rs['help']} [{rs['lo']:g}..{rs['hi']:g}; default {rs['default']:g}]",
     )
     parser.add_argument(
         "--window-size",
@@ -475,8 +478,12 @@ def run(args: argparse.Namespace) -> int:
     if args.screenshot:
         check_output_path(args.screenshot, "--screenshot", ".png")
         frames = frames or 3
-    if not 0.125 <= args.resolution_scale <= 1.0:
-        raise InputError(f"--resolution-scale: must be in [0.125, 1] (got {args.resolution_scale})")
+    rs = GUI_SPECS["resolution_scale"]
+    if not rs["lo"] <= args.resolution_scale <= rs["hi"]:
+        raise InputError(
+            f"--resolution-scale: must be in [{rs['lo']:g}, {rs['hi']:g}] "
+            f"(got {args.resolution_scale})"
+        )
     size = _parse_window_size(args.window_size)
     scene = load_scene(args.scene)
     settings = settings_from_args(args, scene.render_settings())

@@ -23,6 +23,7 @@ import numpy as np
 from wgpu_psrao.errors import DeviceError, InputError, PsraoError
 from wgpu_psrao.settings import Settings
 
+from .file_browser import FileBrowser
 from .specs import GUI_SPECS
 from .views import ERROR_VIEW, ErrorHeatmap, reference_key
 
@@ -88,6 +89,7 @@ class GuiApp:
         self._capture: tuple[str, bool] | None = None
         self.last_capture: np.ndarray | None = None
         self._dialog = None
+        self.browser = FileBrowser()
         self._dirty = True
         self.reference_pending = False
 
@@ -228,9 +230,9 @@ class GuiApp:
     def open_dialog(self) -> None:
         helpers = ("zenity", "kdialog", "matedialog", "qarma", "yad")
         if sys.platform.startswith("linux") and not any(shutil.which(h) for h in helpers):
-            self.error(
-                "no file dialog helper (install zenity or kdialog); type a path or drop a file"
-            )
+            # no native dialog here: the ImGui browser (app/file_browser.py)
+            src = Path(self.renderer.scene.source)
+            self.browser.open(src.parent if src.exists() else None)
             return
         from imgui_bundle import portable_file_dialogs as pfd
 

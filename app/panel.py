@@ -176,6 +176,9 @@ class Inspector:
             imgui.end()
         if changes:
             app.apply(changes)
+        chosen = app.browser.draw()
+        if chosen is not None:
+            app.open_path(str(chosen))
         self._draw_overlay()
 
     def _draw_messages(self) -> None:
@@ -203,8 +206,10 @@ class Inspector:
         imgui.same_line()
         if imgui.button("Open..."):
             app.open_dialog()
+        self._record("open_dialog")
         imgui.set_item_tooltip(
-            "file dialog (needs zenity or kdialog); or drop a file on the window"
+            "file dialog (the desktop's, via zenity or kdialog, else a built-in one); "
+            "or drop a file on the window"
         )
 
     def _draw_views(self) -> None:

@@ -299,6 +299,40 @@ def test_drop_a_mesh_opens_it(gui, tmp_path):
     assert not gui.app.messages
 
 
+def test_open_from_the_built_in_file_browser(gui, tmp_path, monkeypatch):
+    import trimesh
+    from wgpu_psrao.app.file_browser import list_entries
+
+    sub = tmp_path / "meshes"
+    sub.mkdir()
+    trimesh.creation.icosphere(subdivisions=1).export(sub / "ball.obj")
+    (sub / "notes.txt").write_text("not a mesh")
+    (tmp_path / ".hidden.obj").write_text("")
+    assert list_entries(tmp_path) == ([sub], [])
+    assert list_entries(sub) == ([], [sub / "ball.obj"])
+
+    monkeypatch.setenv("PATH", str(tmp_path))  # no zenity/kdialog: the ImGui browser
+    gui.reset()
+    x0, y0, x1, y1 = gui.rect("open_dialog")
+    gui.click((x0 + x1) / 2, (y0 + y1) / 2)
+    assert gui.app.browser.is_open
+    gui.app.browser.open(tmp_path)  # start where the test's files are
+    gui.draw()
+    x0, y0, x1, y1 = gui.app.browser.rects["meshes/"]
+    gui.click((x0 + x1) / 2, (y0 + y1) / 2)  # into the folder
+    gui.draw()
+    assert "notes.txt" not in gui.app.browser.rects
+    x0, y0, x1, y1 = gui.app.browser.rects["ball.obj"]
+    gui.click((x0 + x1) / 2, (y0 + y1) / 2)  # open the mesh
+    gui.draw()
+    assert not gui.app.browser.is_open
+    assert gui.app.renderer.triangle_count == 80 and not gui.app.messages
+    from wgpu_psrao.scene import default_scene_path
+
+    gui.app.open_path(str(default_scene_path()))
+    gui.base = gui.app.settings = gui.app.renderer.scene.render_settings().replace(**FAST)
+
+
 def test_screenshots_export_and_settings_roundtrip(gui, tmp_path):
     import imageio.v3 as iio
 

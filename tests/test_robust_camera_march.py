@@ -116,8 +116,15 @@ def test_march_clip_stays_on_screen():
     assert all(v == 0 for v in check_clip().values()), check_clip()
 
 
-def test_to_pixel_conventions():
+def check_to_pixel(swap=None):
+    """ps_clip_to_pixel at the corners and centre of ndc: (got, expected) pixel coordinates."""
     # pixel (0, 0) is the top-left corner: ndc (-1, 1) -> (0, 0), ndc (1, -1) -> size
     clip = np.array([[-1, 1, 0.5, 1], [1, -1, 0.5, 1], [0, 0, 0.5, 2], [-2, 2, 0, 2]], np.float32)
-    _, _, s = H.march_clip(np.zeros((4, 2)), np.zeros((4, 2)), (160, 120), clip=clip)
-    np.testing.assert_array_equal(s, [[0, 0], [160, 120], [80, 60], [0, 0]])
+    _, _, s = H.march_clip(np.zeros((4, 2)), np.zeros((4, 2)), (160, 120), clip=clip, swap=swap)
+    return s, np.array([[0, 0], [160, 120], [80, 60], [0, 0]], np.float32)
+
+
+def test_to_pixel_conventions():
+    # catches: pixel centres off by half a pixel, y not flipped (rows bottom-up)
+    got, want = check_to_pixel()
+    np.testing.assert_array_equal(got, want)

@@ -24,10 +24,17 @@ STORAGES = ["float", "triangle-id", "packed"]
 N_TESTS = 15  # analytic-scene comparisons in this module (Bonferroni)
 
 
-def assert_matches(case, storage, **kw):
+def check_case(case, storage, **kw):
+    """Render an analytic case: measured occlusion, oracle range +- tolerance, pixels, ok."""
     measured, (lo, hi), tol, npix = S.evaluate(case, storage, N_TESTS, **kw)
-    assert npix >= 200, f"only {npix} pixels see their whole occluder"
-    assert lo - tol <= measured <= hi + tol, (measured, lo, hi, tol)
+    ok = npix >= 200 and lo - tol <= measured <= hi + tol
+    return {"measured": measured, "range": (lo - tol, hi + tol), "pixels": npix, "ok": ok}
+
+
+def assert_matches(case, storage, **kw):
+    got = check_case(case, storage, **kw)
+    assert got["pixels"] >= 200, f"only {got['pixels']} pixels see their whole occluder"
+    assert got["ok"], got
 
 
 @pytest.mark.parametrize("storage", STORAGES)
@@ -39,7 +46,8 @@ def test_floor_beside_wall(storage):
 @pytest.mark.parametrize("storage", STORAGES)
 @pytest.mark.parametrize("alpha", [60, 90, 120])
 def test_v_groove(storage, alpha):
-    # catches: an offset along t instead of the normal (grazing self-hits near the crease)
+    # catches: uniform (not cosine) weighting; an origin offset along the ray instead of the
+    # normal is NOT caught here (docs/robustness.md), test_lone_plane_zero_occlusion catches it
     assert_matches(S.groove_case(alpha), storage)
 
 
@@ -76,10 +84,9 @@ PLANE_MODES = [
 ]
 
 
-@pytest.mark.parametrize("storage,bits", PLANE_MODES, ids=lambda v: str(v))
-def test_lone_plane_zero_occlusion(storage, bits):
-    # catches: a fixed t-epsilon / no normal offset (self-hits at grazing views and far away)
-    r = None
+def lone_plane_occlusion(storage, bits):
+    """Per (distance, elevation): (pixels seeing the plane, pixels with AO < 1)."""
+    r, out = None, {}
     for D in (1e-2, 1.0, 1e2, 1e4):
         tris, n, e1 = tilted_plane(D)
         for elev in (30.0, 2.0):
@@ -104,8 +111,16 @@ def test_lone_plane_zero_occlusion(storage, bits):
             r.render(settings=s, camera=cam, outputs=("ao", "surface"))
             mask = r.surface()[0]
             ao = r.ao()
-            assert mask.sum() > 100
-            assert np.all(ao[mask] == 1.0), (D, elev, int((ao[mask] < 1).sum()))
+            out[(D, elev)] = (int(mask.sum()), int((ao[mask] != 1.0).sum()))
+    return out
+
+
+@pytest.mark.parametrize("storage,bits", PLANE_MODES, ids=lambda v: str(v))
+def test_lone_plane_zero_occlusion(storage, bits):
+    # catches: a fixed t-epsilon / no normal offset (self-hits at grazing views and far away)
+    for (D, elev), (seen, occluded) in lone_plane_occlusion(storage, bits).items():
+        assert seen > 100
+        assert occluded == 0, (D, elev, occluded)
 
 
 # ---------------------------------------------------------------- invariance
@@ -137,36 +152,57 @@ def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None)
     return r, r.ao().astype(np.float64), r.surface()[0]
 
 
-def same_ao(a, b, mask, samples=32):
+def ao_difference(a, b, mask, samples=32):
     """Both estimate the same A per pixel with the same directions: differences are
-    flips of single directions; the means must agree within two independent sigmas."""
+    flips of single directions; the means must agree within two independent sigmas.
+    Returns (|difference of the means|, allowed)."""
     p = 1 - 0.5 * (a[mask] + b[mask])
     sigma = math.sqrt(2 * np.sum(p * (1 - p)) / samples) / mask.sum()
-    return abs(a[mask].mean() - b[mask].mean()) <= ref.z_bound(6) * sigma
+    return float(abs(a[mask].mean() - b[mask].mean())), float(ref.z_bound(6) * sigma)
+
+
+def same_ao(a, b, mask, samples=32):
+    diff, allowed = ao_difference(a, b, mask, samples)
+    return diff <= allowed
+
+
+def compare_renders(storage, scales=(), shifts=()):
+    """The floor beside a wall at scale 1, then scaled / shifted: per variant the
+    fraction of pixels with the same coverage, whether the AO is bit-identical on the
+    pixels both cover, and (|difference of the mean AO|, allowed)."""
+    r, a, m = floor_wall_render(storage=storage)
+    out = {}
+    for k in scales:
+        r, b, m2 = floor_wall_render(k, storage=storage, r=r)
+        mm = m & m2
+        out[k] = ((m == m2).mean(), bool(np.array_equal(a[mm], b[mm])), ao_difference(a, b, mm))
+    for shift in shifts:
+        r, b, m2 = floor_wall_render(shift=shift, storage=storage, r=r)
+        mm = m & m2
+        out[shift] = ((m == m2).mean(), bool(np.array_equal(a[mm], b[mm])), ao_difference(a, b, mm))
+    return out
+
+
+SCALES = (1024.0, 1000.0, 1e-3)
+SHIFTS = ((1e4, -3e3, 5e4), (123456.789, 0.0, -98765.4321), (1e6, 1e6, 1e6))
 
 
 @pytest.mark.parametrize("storage", ["float", "packed"])
 def test_scale_invariance(storage):
     # catches: an absolute epsilon anywhere (offset, det, t range)
-    r, a, m = floor_wall_render(1.0, storage=storage)
-    for k in (1024.0, 1000.0, 1e-3):
-        r, b, m2 = floor_wall_render(k, storage=storage, r=r)
-        assert (m == m2).mean() > 0.99
-        mm = m & m2
+    for k, (covered, identical, (diff, allowed)) in compare_renders(storage, scales=SCALES).items():
+        assert covered > 0.99, k
         if k == 1024.0:  # a power of two scales every float operation exactly
-            np.testing.assert_array_equal(a[mm], b[mm])
-        assert same_ao(a, b, mm)
+            assert identical, k
+        assert diff <= allowed, (k, diff, allowed)
 
 
 @pytest.mark.parametrize("storage", ["float", "triangle-id", "packed"])
 def test_far_from_origin(storage):
     # catches: world-space float32 positions (rounding at 1e5 is 8e-3, the scene's detail)
-    r, a, m = floor_wall_render(storage=storage)
-    for shift in ((1e4, -3e3, 5e4), (123456.789, 0.0, -98765.4321), (1e6, 1e6, 1e6)):
-        r, b, m2 = floor_wall_render(shift=shift, storage=storage, r=r)
-        mm = m & m2
-        assert (m == m2).mean() > 0.99
-        assert same_ao(a, b, mm)
+    for shift, (covered, _, (diff, allowed)) in compare_renders(storage, shifts=SHIFTS).items():
+        assert covered > 0.99, shift
+        assert diff <= allowed, (shift, diff, allowed)
 
 
 # ---------------------------------------------------------------- garbage storage
@@ -228,11 +264,20 @@ def fill_texture(device, tex, data, name):
     device.queue.submit([enc.finish()])
 
 
-@pytest.mark.parametrize("storage", STORAGES)
-def test_nan_inf_in_triangle_storage(storage):
-    # catches: min/max/clamp trusted on NaN (the final clamp leaks NaN), unchecked ids
+def garbage_storage_ao(storage, falloff="none"):
+    """Render, overwrite the triangle storage with garbage words, re-run the AO pass alone:
+    (passes re-run, pixels with NaN/Inf AO, pixels with AO outside [0, 1])."""
     c = S.floor_wall_case()
-    s = Settings(width=64, height=48, storage=storage, samples=16, steps=32, radius=1.0, blur=False)
+    s = Settings(
+        width=64,
+        height=48,
+        storage=storage,
+        samples=16,
+        steps=32,
+        radius=1.0,
+        falloff=falloff,
+        blur=False,
+    )
     r = Renderer(Scene.from_triangles(c.tris, c.cam), s)
     r.render(outputs=("ao", "surface"))
     rng = np.random.default_rng(0)
@@ -258,8 +303,18 @@ def test_nan_inf_in_triangle_storage(storage):
         back = r.read_texture(name).reshape(h, w, comps)
         np.testing.assert_array_equal(np.ascontiguousarray(back).view(np.uint32), data)
     res = r.render(settings=s.replace(seed=7), outputs=("ao", "surface"))
-    assert "ao" in res.passes and "triangle" not in res.passes and "surface" not in res.passes
     ao = r.ao()
     bits = ao.view(np.uint32)
-    assert np.all((bits & 0x7F800000) != 0x7F800000), "NaN/Inf in the AO"
-    assert np.all((ao >= 0) & (ao <= 1))
+    with np.errstate(invalid="ignore"):
+        outside = int((~((ao >= 0) & (ao <= 1))).sum())
+    return res.passes, int(((bits & 0x7F800000) == 0x7F800000).sum()), outside
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_nan_inf_in_triangle_storage(storage):
+    # guards finite AO in [0, 1]; no single naive variant tried makes it fail (no
+    # ps_is_finite, negative-form MT, clamp trusted: docs/robustness.md, 'Not caught')
+    passes, non_finite, outside = garbage_storage_ao(storage)
+    assert "ao" in passes and "triangle" not in passes and "surface" not in passes
+    assert non_finite == 0, "NaN/Inf in the AO"
+    assert outside == 0

@@ -51,10 +51,15 @@ def test_frame_at_poles_and_known_bad_vectors():
 @given(eps_exp=st.floats(-8, 0), seed=st.integers(0, 2**31), south=st.booleans())
 def test_frame_near_poles(eps_exp, seed, south):
     # catches: Frisvad 2012 near n = -z
+    err = near_pole_errors(eps_exp, seed, south)
+    assert np.all(err <= TOL), float(err.max())
+
+
+def near_pole_errors(eps_exp, seed, south, swap=None):
+    """Frame errors at 2048 normals within 10^eps_exp of a pole and 2048 random ones."""
     rng = np.random.default_rng(seed)
     n = unit_vectors(rng, 4096)
     n[:, :2] *= 10.0**eps_exp
     n[:, 2] = np.where(south, -1.0, 1.0) * np.abs(n[:, 2])
     n[:2048] = unit_vectors(rng, 2048)
-    err = frame_error(n)
-    assert np.all(err <= TOL), float(err.max())
+    return frame_error(n, swap=swap)

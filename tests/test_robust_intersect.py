@@ -80,6 +80,14 @@ def test_tiny_triangles_hit_without_det_epsilon():
 )
 def test_matches_float64_reference(scale, center, reach, seed):
     # catches: one-sided (back-face culling) test; t not divided by det
+    bad = check_float64_reference(scale, center, reach, seed)
+    assert bad["missed clear hits"] == 0, "missed clear hits"
+    assert bad["hit clear misses"] == 0, "hit clear misses"
+    assert bad["t beyond bound"] == 0, f"t error {bad['max t error / bound']:.2f} x bound"
+
+
+def check_float64_reference(scale, center, reach, seed, swap=None):
+    """Counts of clear hits missed, clear misses hit and t errors beyond the bound."""
     rng = np.random.default_rng(seed)
     n = 2048
     s, cm = 10.0**scale, 10.0**center
@@ -90,7 +98,7 @@ def test_matches_float64_reference(scale, center, reach, seed):
     target = np.einsum("ni,nij->nj", w, p.astype(np.float64))
     o, d = aim(rng, target, s * 10.0**reach * rng.uniform(0.5, 2, n))
     t_max = np.float32(3e38)
-    t = H.intersect(o, d, p[:, 0], p[:, 1], p[:, 2], t_max).astype(np.float64)
+    t = H.intersect(o, d, p[:, 0], p[:, 1], p[:, 2], t_max, swap=swap).astype(np.float64)
     p64 = p.astype(np.float64)
     t_ref, b, cos = ref.intersect(o, d, p64[:, 0], p64[:, 1], p64[:, 2], t_max)
     rel = p64 - o.astype(np.float64)[:, None, :]
@@ -103,13 +111,17 @@ def test_matches_float64_reference(scale, center, reach, seed):
     decided = np.isfinite(margin) & (margin < 0.1)
     must_hit = decided & inside
     must_miss = decided & outside
-    assert not np.any(must_hit & (t <= 0)), "missed clear hits"
-    assert not np.any(must_miss & (t > 0)), "hit clear misses"
     dn = np.linalg.norm(d.astype(np.float64), axis=1)
     tol = 64 * ref.EPS32 * big / (dn * cos)
     hits = must_hit & (t > 0)
     err = np.abs(t - t_ref)[hits]
-    assert np.all(err <= tol[hits]), f"t error {np.max(err / tol[hits]):.2f} x bound"
+    beyond = ~(err <= tol[hits])
+    return {
+        "missed clear hits": int((must_hit & (t <= 0)).sum()),
+        "hit clear misses": int((must_miss & (t > 0)).sum()),
+        "t beyond bound": int(beyond.sum()),
+        "max t error / bound": float(np.max(err / tol[hits])) if hits.any() else 0.0,
+    }
 
 
 # ----------------------------------------------------------- watertightness
@@ -224,8 +236,8 @@ def test_degenerate_and_empty_triangles_never_hit():
     assert check_degenerate() == {}
 
 
-def test_nan_inf_vertices_never_hit():
-    # catches: negative-form tests (NaN compares false and falls through to a hit)
+def check_nan_inf(swap=None):
+    """Rays at the unit triangle with one coordinate NaN or +-Inf: counts of bad answers."""
     rng = np.random.default_rng(4)
     n = 2048
     specials = np.array([np.nan, np.inf, -np.inf, 3e38, -3e38], np.float32)
@@ -234,14 +246,24 @@ def test_nan_inf_vertices_never_hit():
     p.reshape(n, 9)[np.arange(n), idx] = specials[rng.integers(0, 3, n)]
     o = np.broadcast_to(np.float32([0.2, 0.2, 1]), (n, 3))
     d = np.broadcast_to(np.float32([0, 0, -1]), (n, 3))
-    t = H.intersect(o, d, p[:, 0], p[:, 1], p[:, 2], 10.0)
-    assert np.all(np.isfinite(t))
-    assert np.all((t == -1) | ((t > 0) & (t <= 10))), "non-finite geometry gave an out-of-range t"
-    assert np.all(t == -1), f"{int((t != -1).sum())} hits on NaN/Inf triangles"
+    t = H.intersect(o, d, p[:, 0], p[:, 1], p[:, 2], 10.0, swap=swap)
+    return {
+        "non-finite t": int((~np.isfinite(t)).sum()),
+        "t out of range": int((~((t == -1) | ((t > 0) & (t <= 10)))).sum()),
+        "hits": int((t != -1).sum()),
+    }
 
 
-def test_triangle_normal_tiny_huge_degenerate():
-    # catches: unscaled cross product (1e-20 edges underflow, 1e20 edges overflow)
+def test_nan_inf_vertices_never_hit():
+    # catches: negative-form tests (NaN compares false and falls through to a hit)
+    bad = check_nan_inf()
+    assert bad["non-finite t"] == 0
+    assert bad["t out of range"] == 0, "non-finite geometry gave an out-of-range t"
+    assert bad["hits"] == 0, f"{bad['hits']} hits on NaN/Inf triangles"
+
+
+def check_triangle_normal(swap=None):
+    """Rows of ps_triangle_normal / ps_intersect_plane that differ from the exact answer."""
     rows, expect = [], []
     for s in (1e-20, 1e-8, 1.0, 1e8, 1e19):
         rows.append(np.array([[0, 0, 0], [s, 0, 0], [0, s, 0]]))
@@ -255,9 +277,20 @@ def test_triangle_normal_tiny_huge_degenerate():
         expect.append([0, 0, 0])
     p = np.array(rows, np.float32)
     n, t = H.triangle_normal_and_plane(
-        p[:, 0], p[:, 1], p[:, 2], [[0.1, 0.1, 1.0]], [[0.0, 0.0, -1.0]]
+        p[:, 0], p[:, 1], p[:, 2], [[0.1, 0.1, 1.0]], [[0.0, 0.0, -1.0]], swap=swap
     )
-    np.testing.assert_allclose(n, np.array(expect, np.float32), atol=1e-6)
+    want_n = np.array(expect, np.float32)
     # the plane test hits the non-degenerate ones at z = 0 (t = 1) and rejects the rest
-    np.testing.assert_array_equal(t[:5], np.ones(5, np.float32))
-    np.testing.assert_array_equal(t[5:], -np.ones(3, np.float32))
+    want_t = np.array([1.0] * 5 + [-1.0] * 3, np.float32)
+    # np.testing.assert_allclose's test (rtol 1e-7, atol 1e-6), NaN counted as wrong
+    bad_n = ~np.isclose(n, want_n, rtol=1e-7, atol=1e-6).all(1)
+    bad_t = t != want_t
+    return {
+        "normal": [(float(p[i, 1].max()), n[i].tolist()) for i in np.flatnonzero(bad_n)],
+        "plane t": [(float(p[i, 1].max()), float(t[i])) for i in np.flatnonzero(bad_t)],
+    }
+
+
+def test_triangle_normal_tiny_huge_degenerate():
+    # catches: unscaled cross product (1e-20 edges underflow, 1e20 edges overflow)
+    assert check_triangle_normal() == {"normal": [], "plane t": []}

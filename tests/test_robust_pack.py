@@ -99,6 +99,15 @@ BITS = [(11, 11, 10), (10, 11, 11), (1, 1, 30), (30, 1, 1), (1, 30, 1), (8, 8, 8
 )
 def test_pack_matches_numpy_mirror(bits, extent_exp, center_exp, seed):
     # catches: a mirror that rounds in float64 (words differ from the GPU's)
+    assert check_pack_mirror(bits, extent_exp, center_exp, seed) == {
+        "words differ": 0,
+        "decode off": 0,
+        "moved > half step": 0,
+    }
+
+
+def check_pack_mirror(bits, extent_exp, center_exp, seed, swap=None):
+    """GPU pack/unpack against wgpu_psrao/packing.py: counts of disagreeing vertices."""
     rng = np.random.default_rng(seed)
     ext = (10.0**extent_exp * rng.uniform(0.2, 1, 3)).astype(np.float32)
     lo = (rng.choice([-1, 1], 3) * 10.0**center_exp).astype(np.float32)
@@ -107,17 +116,21 @@ def test_pack_matches_numpy_mirror(bits, extent_exp, center_exp, seed):
     u = rng.uniform(-0.05, 1.05, (n, 3))
     u[: n // 8] = rng.choice([0.0, 1.0], (n // 8, 3))  # box corners and faces
     p = (lo + u * ext).astype(np.float32)
-    w, dec = H.pack(p, lo, inv, ext, bits)
-    np.testing.assert_array_equal(w, packing.pack_vertices(p, lo, inv, bits))
+    w, dec = H.pack(p, lo, inv, ext, bits, swap=swap)
+    words = packing.pack_vertices(p, lo, inv, bits)
     mirror = packing.unpack_vertices(w, lo, ext, bits)
     # the decode is box_min + extent * u: one product and one sum, a fused
     # multiply-add may differ by one rounding of the larger term
     tol = 2 * ref.EPS32 * (np.abs(lo) + np.abs(ext))
-    assert np.all(np.abs(dec.astype(np.float64) - mirror) <= tol)
     step = packing.quantization_step(ext, bits)
     inside = ((u >= 0) & (u <= 1)).all(1)
     moved = np.abs(dec.astype(np.float64) - p)[inside]
-    assert np.all(moved <= 0.5 * step + 4 * ref.EPS32 * (np.abs(lo) + ext) + 1e-30)
+    bound = 0.5 * step + 4 * ref.EPS32 * (np.abs(lo) + ext) + 1e-30
+    return {
+        "words differ": int((w != words).sum()) if w.shape == words.shape else n,
+        "decode off": int((~(np.abs(dec.astype(np.float64) - mirror) <= tol)).any(1).sum()),
+        "moved > half step": int((~(moved <= bound)).any(1).sum()),
+    }
 
 
 def fan_scene(k=6, center=(0.2, 0.1, -0.3)):
@@ -131,10 +144,8 @@ def fan_scene(k=6, center=(0.2, 0.1, -0.3)):
     return tris, cam
 
 
-@pytest.mark.parametrize("bits", [(11, 11, 10), (3, 3, 3), (1, 1, 30), (16, 8, 8)])
-def test_shared_vertex_packs_bit_identically(bits):
-    # catches: quantizing relative to each triangle (delta from v0): the shared
-    # vertex gets a different word in each triangle and the fan cracks
+def check_shared_vertex(bits):
+    """Render a fan in packed storage; how the words of its shared vertices disagree."""
     tris, cam = fan_scene()
     r = Renderer(
         Scene.from_triangles(tris, cam),
@@ -144,15 +155,32 @@ def test_shared_vertex_packs_bit_identically(bits):
     words = r.read_texture("tri_packed").reshape(-1, 4)
     words = words[words[:, 3] > 0]
     ids = np.unique(words[:, 3])
-    assert len(ids) == len(tris), "every fan triangle must be on screen"
     centre = words[:, 0]  # vertex 0 of every triangle is the shared centre
-    assert np.unique(centre).size == 1, f"{np.unique(centre).size} different words for one vertex"
     lo, ext = r.packing_frame()
     inv = (1.0 / ext.astype(np.float64)).astype(np.float32)
     rel = (tris[0, 0] - np.asarray(cam.eye)).astype(np.float32)
-    assert centre[0] == packing.pack_vertices(rel, lo, inv, bits)
     # rim vertices are shared by neighbouring triangles (v1 of one is v2 of the next)
     by_id = {int(i): words[words[:, 3] == i][0] for i in ids}
-    for t in range(1, len(tris) + 1):
-        nxt = t % len(tris) + 1
-        assert by_id[t][1] == by_id[nxt][2]
+    rim = [
+        t
+        for t in range(1, len(tris) + 1)
+        if t in by_id and t % len(tris) + 1 in by_id and by_id[t][1] != by_id[t % len(tris) + 1][2]
+    ]
+    return {
+        "triangles on screen": f"{len(ids)} of {len(tris)}",
+        "centre words": int(np.unique(centre).size),
+        "centre == mirror": bool(np.all(centre == packing.pack_vertices(rel, lo, inv, bits))),
+        "rim vertices differing": len(rim),
+    }
+
+
+@pytest.mark.parametrize("bits", [(11, 11, 10), (3, 3, 3), (1, 1, 30), (16, 8, 8)])
+def test_shared_vertex_packs_bit_identically(bits):
+    # catches: quantizing relative to each triangle (its own box, or a delta from v0):
+    # the shared vertex gets a different word in each triangle and the fan cracks
+    got = check_shared_vertex(bits)
+    n = len(fan_scene()[0])
+    assert got["triangles on screen"] == f"{n} of {n}", "every fan triangle must be on screen"
+    assert got["centre words"] == 1, f"{got['centre words']} different words for one vertex"
+    assert got["centre == mirror"]
+    assert got["rim vertices differing"] == 0

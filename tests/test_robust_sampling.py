@@ -23,16 +23,23 @@ def test_unit_interval_endpoints():
     assert np.all(u < 1.0)
 
 
-def test_pcg_hash_r2_are_bit_exact():
-    # catches: a 64-bit or float R2 (fract(n * alpha)); any deviation of the integer hashes
+def check_bit_exact(swap=None):
+    """Mismatching words of ps_pcg, ps_hash3 and ps_r2 against numpy on edge and random words."""
     rng = np.random.default_rng(0)
     x = np.concatenate([EDGE_U32, rng.integers(0, 2**32, 4096, dtype=np.uint64).astype(np.uint32)])
     y = rng.integers(0, 2**32, x.size, dtype=np.uint64).astype(np.uint32)
     z = rng.integers(0, 2**32, x.size, dtype=np.uint64).astype(np.uint32)
-    out = H.sampling(x, y, z)
-    np.testing.assert_array_equal(out["pcg"], ref.pcg(x))
-    np.testing.assert_array_equal(out["hash3"], ref.hash3(x, y, z))
-    np.testing.assert_array_equal(out["r2"].astype(np.float64), ref.r2(x, y, z))
+    out = H.sampling(x, y, z, swap=swap)
+    return {
+        "pcg": int((out["pcg"] != ref.pcg(x)).sum()),
+        "hash3": int((out["hash3"] != ref.hash3(x, y, z)).sum()),
+        "r2": int((out["r2"].astype(np.float64) != ref.r2(x, y, z)).any(1).sum()),
+    }
+
+
+def test_pcg_hash_r2_are_bit_exact():
+    # catches: a 64-bit or float R2 (fract(n * alpha)); any deviation of the integer hashes
+    assert check_bit_exact() == {"pcg": 0, "hash3": 0, "r2": 0}
 
 
 def r2_distinct(start=65536, n=4096, swap=None):
@@ -50,25 +57,45 @@ def test_r2_keeps_resolution_at_large_indices():
 def hemisphere_edges(swap=None):
     edge = np.array([0.0, 1 - 2.0**-24, 0.5, 0.5 - 2.0**-24, 2.0**-24], np.float32)
     uu = np.stack(np.meshgrid(edge, edge), -1).reshape(-1, 2)
+    # the rim of the square (|d| = 1): there the float32 |d|^2 rounds above 1 at about
+    # 2% of the points, so z = sqrt(1 - |d|^2) needs its max(0, ...)
+    v = np.arange(1, 4096, dtype=np.float32) / 4096
+    rim = [np.stack([np.full_like(v, side), v], 1) for side in (0.0, 1 - 2.0**-24)]
+    uu = np.concatenate([uu, *rim, *(r[:, ::-1] for r in rim)])
     _, d = H.disk(uu, swap=swap)
     return uu, d
 
 
-def test_cosine_hemisphere_at_edge_inputs():
-    # guards the map at u = 0, 1 - 2^-24 and the raw extreme words (finite, unit, z >= 0);
-    # its naive variant x * 2^-32 is caught by test_unit_interval_endpoints
-    uu, d = hemisphere_edges()
-    assert np.all(np.isfinite(d))
-    assert np.all(d[:, 2] >= 0)
-    np.testing.assert_allclose(np.linalg.norm(d.astype(np.float64), axis=1), 1, atol=8 * ref.EPS32)
+def check_hemisphere_edges(swap=None):
+    """Edge inputs of ps_cosine_hemisphere: counts of directions failing each property."""
+    uu, d = hemisphere_edges(swap=swap)
+    d64 = d.astype(np.float64)
     want = ref.cosine_hemisphere(uu.astype(np.float64))
-    np.testing.assert_allclose(d[:, :2], want[:, :2], atol=8e-7)
-    # z = sqrt(1 - |d|^2) is ill-conditioned at the rim: an error e of |d|^2 moves z
-    # by at most sqrt(e); |d|^2 is rounded a few times (e <= 8 eps)
-    np.testing.assert_allclose(d[:, 2], want[:, 2], atol=np.sqrt(8 * ref.EPS32) + 8e-7)
-    # the raw extreme word gives a direction too: ps_unit(0xFFFFFFFF) feeds the map
-    out = H.sampling(EDGE_U32, EDGE_U32[::-1])
-    assert np.all(np.isfinite(out["dir"])) and np.all(out["dir"][:, 2] >= 0)
+    with np.errstate(invalid="ignore"):
+        norm_err = np.abs(np.linalg.norm(d64, axis=1) - 1)
+        xy_err = np.abs(d64[:, :2] - want[:, :2])
+        z_err = np.abs(d64[:, 2] - want[:, 2])
+        # the raw extreme word gives a direction too: ps_unit(0xFFFFFFFF) feeds the map
+        raw = H.sampling(EDGE_U32, EDGE_U32[::-1], swap=swap)["dir"]
+        return {
+            "non-finite": int((~np.isfinite(d)).any(1).sum()),
+            "z < 0": int((~(d[:, 2] >= 0)).sum()),
+            # np.testing.assert_allclose's test: |a - b| <= atol + 1e-7 |b|
+            "|d| != 1": int((~(norm_err <= 8 * ref.EPS32 + 1e-7)).sum()),
+            "xy off": int((~(xy_err <= 8e-7 + 1e-7 * np.abs(want[:, :2]))).any(1).sum()),
+            # z = sqrt(1 - |d|^2) is ill-conditioned at the rim: an error e of |d|^2 moves
+            # z by at most sqrt(e); |d|^2 is rounded a few times (e <= 8 eps)
+            "z off": int((~(z_err <= np.sqrt(8 * ref.EPS32) + 8e-7 + 1e-7 * want[:, 2])).sum()),
+            "raw words bad": int((~(np.isfinite(raw).all(1) & (raw[:, 2] >= 0))).sum()),
+        }
+
+
+def test_cosine_hemisphere_at_edge_inputs():
+    # catches: z = sqrt(1 - |d|^2) without max(0, ...) (NaN at the rim), the concentric
+    # map without its a = 0 case (0/0 at u = 0.5); guards the map at u = 0, 1 - 2^-24
+    # and the raw extreme words (finite, unit, z >= 0)
+    bad = check_hemisphere_edges()
+    assert all(v == 0 for v in bad.values()), bad
 
 
 def chi_square(n=1 << 18, seed=1, swap=None):
@@ -85,15 +112,24 @@ def test_cosine_distribution_chi_square():
     assert stat < ref.chi_square_threshold(dof, 1e-6), (stat, dof)
 
 
-def test_r2_directions_chi_square_as_the_ao_pass_uses_them():
-    # catches: a Cranley-Patterson shift that is not modulo 2^32 (clumps directions)
+def r2_chi_square(swap=None):
+    """R2 with per-pixel shifts (16 samples x 16384 pixels, as the AO pass draws them):
+    words differing from numpy, and the chi-square of the directions the GPU makes of them."""
     rng = np.random.default_rng(2)
     pix = 1 << 14
     i = np.tile(np.arange(16, dtype=np.uint32), pix)
     sx = np.repeat(rng.integers(0, 2**32, pix, dtype=np.uint64).astype(np.uint32), 16)
     sy = np.repeat(rng.integers(0, 2**32, pix, dtype=np.uint64).astype(np.uint32), 16)
-    u = ref.r2(i, sx, sy)
-    np.testing.assert_array_equal(H.sampling(i, sx, sy)["r2"].astype(np.float64), u)
-    _, d = H.disk(u.astype(np.float32))
+    u = H.sampling(i, sx, sy, swap=swap)["r2"]
+    differ = int((u.astype(np.float64) != ref.r2(i, sx, sy)).any(1).sum())
+    # the GPU's own u (equal to numpy's when the words match) through the GPU's map
+    _, d = H.disk(u, swap=swap)
     stat, dof = ref.chi_square_cosine(d)
+    return differ, stat, dof
+
+
+def test_r2_directions_chi_square_as_the_ao_pass_uses_them():
+    # catches: a Cranley-Patterson shift that is not modulo 2^32 (clumps directions)
+    differ, stat, dof = r2_chi_square()
+    assert differ == 0, f"{differ} R2 points differ from numpy"
     assert stat < ref.chi_square_threshold(dof, 1e-6), (stat, dof)

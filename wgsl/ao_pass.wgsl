@@ -32,18 +32,15 @@ fn ps_clip_to_rect(a: vec2f, b: vec2f, size: vec2f) -> f32 {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
+        return;
+    }
+    let texel = px.texel;
+    let pos4 = px.position;
     let size = ps_frame.size;
-    if (gid.x >= size.x || gid.y >= size.y) {
-        return;
-    }
-    let texel = vec2i(gid.xy);
-    let pos4 = textureLoad(in_position, texel, 0);
-    if (pos4.w == 0.0) {
-        textureStore(out_ao, texel, vec4f(1.0));  // background: open, costs nothing
-        return;
-    }
     let p = pos4.xyz;
-    let n = textureLoad(in_normal, texel, 0).xyz;
+    let n = px.normal.xyz;
     let own_id = ps_load_triangle(texel).id;
     let basis = ps_onb(n);
     let r = ps_frame.radius;

@@ -24,20 +24,17 @@ fn view_of(v: vec3f, right: vec3f, up: vec3f, fwd: vec3f) -> vec3f {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
+        return;
+    }
+    let texel = px.texel;
+    let pos4 = px.position;
     let size = ps_frame.size;
-    if (gid.x >= size.x || gid.y >= size.y) {
-        return;
-    }
-    let texel = vec2i(gid.xy);
-    let pos4 = ps_ss_position(texel);
-    if (pos4.w == 0.0) {
-        textureStore(out_ao, texel, vec4f(1.0));
-        return;
-    }
     let right = ps_ss_right();
     let up = ps_ss_up();
     let fwd = ps_ss_forward();
-    let nrm4 = ps_ss_normal(texel);
+    let nrm4 = px.normal;
     let P = view_of(pos4.xyz, right, up, fwd);
     let N = view_of(nrm4.xyz, right, up, fwd);
     let r = ps_frame.radius;

@@ -24,3 +24,29 @@ fn ps_hit_weight(t: f32, r: f32) -> f32 {
     }
     return 1.0;
 }
+
+// An AO pass's pixel: its texel, camera-relative point (w = 1 where covered) and
+// geometric normal (w = view depth).
+struct PsAoPixel {
+    texel: vec2i,
+    position: vec4f,
+    normal: vec4f,
+}
+
+// Reads the pixel's surface. False, with nothing more to do, outside the image
+// and on the background, whose AO (1: open) is then written: background pixels
+// cost nothing.
+fn ps_ao_pixel(gid: vec3u, px: ptr<function, PsAoPixel>) -> bool {
+    let size = ps_frame.size;
+    if (gid.x >= size.x || gid.y >= size.y) {
+        return false;
+    }
+    let texel = vec2i(gid.xy);
+    let position = textureLoad(in_position, texel, 0);
+    if (position.w == 0.0) {
+        textureStore(out_ao, texel, vec4f(1.0));
+        return false;
+    }
+    *px = PsAoPixel(texel, position, textureLoad(in_normal, texel, 0));
+    return true;
+}

@@ -85,18 +85,14 @@ fn trace(o: vec3f, d: vec3f, t_max_in: f32) -> f32 {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_frame.size;
-    if (gid.x >= size.x || gid.y >= size.y) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
         return;
     }
-    let texel = vec2i(gid.xy);
-    let pos4 = ps_ss_position(texel);
-    if (pos4.w == 0.0) {
-        textureStore(out_ao, texel, vec4f(1.0));
-        return;
-    }
+    let texel = px.texel;
+    let pos4 = px.position;
     let p = pos4.xyz;
-    let n = ps_ss_normal(texel).xyz;
+    let n = px.normal.xyz;
     let basis = ps_onb(n);
     let r = ps_frame.radius;
     let o = p + n * ps_origin_offset(p);

@@ -13,18 +13,15 @@
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
+        return;
+    }
+    let texel = px.texel;
+    let pos4 = px.position;
     let size = ps_frame.size;
-    if (gid.x >= size.x || gid.y >= size.y) {
-        return;
-    }
-    let texel = vec2i(gid.xy);
-    let pos4 = ps_ss_position(texel);
-    if (pos4.w == 0.0) {
-        textureStore(out_ao, texel, vec4f(1.0));
-        return;
-    }
     let p = pos4.xyz;
-    let nrm4 = ps_ss_normal(texel);
+    let nrm4 = px.normal;
     let n = nrm4.xyz;
     let depth = nrm4.w;
     let fwd = ps_ss_forward();

@@ -318,18 +318,16 @@ class Renderer:
             self.device.queue.write_buffer(self.res.get("frame"), 0, params)
             self._uniform_bytes = params
 
-        to_run = []
+        # A pass's signature holds what it reads: its stage's settings and its
+        # upstream pass's signature, so a change re-runs the pass and all after it.
+        sigs: dict[str, tuple] = {}
         upstream: tuple = ()
         for name in plan.pass_names():
-            sig = self._signature(name, plan, s, upstream)
-            upstream = sig
-            if self._signatures.get(name) != sig:
-                to_run.append(name)
-                # a re-run pass invalidates everything downstream of it
-        # once a pass re-runs, its dependants' signatures differ too (they embed it)
+            upstream = sigs[name] = self._signature(name, plan, s, upstream)
+        to_run = [name for name in plan.pass_names() if self._signatures.get(name) != sigs[name]]
         timings, wall, method = self._run(plan, to_run)
         for name in to_run:
-            self._signatures[name] = self._signature_cache[name]
+            self._signatures[name] = sigs[name]
         return FrameResult(
             plan=plan,
             passes=to_run,
@@ -341,12 +339,10 @@ class Renderer:
         )
 
     def _signature(self, name: str, plan: FramePlan, s: Settings, upstream: tuple) -> tuple:
-        if not hasattr(self, "_signature_cache"):
-            self._signature_cache: dict[str, tuple] = {}
         stage = self.pass_for(name, plan).stage
         if name == "triangle":
             bits = s.bits if plan.storage == "packed" else None
-            sig = (
+            return (
                 self._geometry_version,
                 self.camera,
                 plan.size,
@@ -354,12 +350,9 @@ class Renderer:
                 bits,
                 plan.primitive_index,
             )
-        elif name == "composite":
-            sig = (upstream, s.stage_key(stage), plan, self.scene.light_dir)
-        else:
-            sig = (upstream, s.stage_key(stage), plan.storage)
-        self._signature_cache[name] = sig
-        return sig
+        if name == "composite":
+            return (upstream, s.stage_key(stage), plan, self.scene.light_dir)
+        return (upstream, s.stage_key(stage), plan.storage)
 
     def pass_for(self, name: str, plan: FramePlan) -> Pass:
         """The pass object for a plan's pass name (the AO pass depends on the method)."""

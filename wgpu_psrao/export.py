@@ -60,21 +60,21 @@ def check_output_path(path: str | Path, flag: str, suffix: str | None = None) ->
         raise culprit(f"{flag} {p}", "is a directory, expected a file name")
     if suffix and p.suffix.lower() != suffix:
         raise culprit(f"{flag} {p}", f"must end in {suffix}")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise culprit(f"{flag} {p}", f"directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise culprit(f"{flag} {p}", f"directory {parent} is not writable")
-    return p
+    return _check_writable_parent(p, flag)
 
 
 def check_output_dir(path: str | Path, flag: str) -> Path:
+    """Validate an output directory (it may exist) before any work is done."""
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise culprit(f"{flag} {p}", "exists and is not a directory")
+    return _check_writable_parent(p, flag)
+
+
+def _check_writable_parent(p: Path, flag: str) -> Path:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
-        raise culprit(f"{flag} {p}", f"parent directory {parent} does not exist")
+        raise culprit(f"{flag} {p}", f"directory {parent} does not exist")
     if not os.access(parent, os.W_OK):
         raise culprit(f"{flag} {p}", f"directory {parent} is not writable")
     return p

@@ -14,7 +14,7 @@ from .settings import Settings
 
 OUTPUTS = ("image", "ao", "surface")
 
-# resource -> (format, usage kind)
+# texture resource -> its format
 TEXTURES = {
     "depth": "depth32float",
     "tri_packed": "rgba32uint",

@@ -280,6 +280,27 @@ def test_scene_over_the_buffer_limit_is_refused_naming_the_limit():
 
 
 @pytest.mark.gpu
+def test_a_soup_over_the_limit_is_welded_and_renders():
+    from wgpu_psrao.gpu import create_context
+
+    ctx = create_context(limits={"max-storage-buffer-binding-size": 1 << 20})
+    tris = plane_triangles(10.0, divisions=60)  # 7200 triangles, 21600 soup vertices: 253 KiB
+    cam = Camera((0, 5, 5), (0, 0, 0), (0, 1, 0), 45.0)
+    big = np.concatenate([tris + np.array([0.0, 0.01 * k, 0.0]) for k in range(5)])  # 1.2 MiB
+    soup = Scene.from_triangles(big, cam)
+    assert soup.meshes[0].positions.shape[0] * 12 > ctx.limits["max-storage-buffer-binding-size"]
+    r = Renderer(soup, Settings(width=32, height=24, samples=2, steps=2), context=ctx)
+    assert r._positions64.shape[0] == 5 * 61 * 61  # shared grid vertices only
+    r.render(outputs=("ao", "surface"))
+    ref = Renderer(soup, Settings(width=32, height=24, samples=2, steps=2))
+    ref.render(outputs=("ao", "surface"))
+    assert np.array_equal(
+        r.read_texture("tri_packed")[..., 3], ref.read_texture("tri_packed")[..., 3]
+    )
+    assert np.array_equal(r.surface()[1], ref.surface()[1])
+
+
+@pytest.mark.gpu
 def test_image_over_the_texture_limit_is_refused():
     from wgpu_psrao.gpu import create_context
 

@@ -80,6 +80,8 @@ class Renderer:
     def set_scene(self, scene: Scene) -> None:
         positions, indices, offsets = scene.merged()
         limit = self.ctx.limits.get("max-storage-buffer-binding-size", 128 << 20)
+        if positions.shape[0] * 12 > limit:
+            positions, indices = weld(positions, indices)
         for name, nbytes in (("positions", positions.shape[0] * 12), ("indices", indices.size * 4)):
             if nbytes > limit:
                 raise InputError(
@@ -439,6 +441,14 @@ class Renderer:
         normal = nrm[..., :3].copy()
         normal[~mask] = 0.0
         return mask, world.astype(np.float32), normal
+
+
+def weld(positions: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Share exactly equal vertices: a triangle soup (STL, say) stores each vertex about
+    six times; welded, a soup that overflowed the positions buffer may fit. Triangles
+    and their corner order are unchanged; only the indices are remapped."""
+    unique, inverse = np.unique(positions, axis=0, return_inverse=True)
+    return unique, inverse.reshape(-1)[indices].astype(np.uint32)
 
 
 def _usage(*names: str) -> int:

@@ -139,25 +139,6 @@ def test_empty_input_is_an_error():
 # --------------------------------------------------------------------------- GPU
 
 
-def _closed_box(half):
-    tris = []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            normal = np.zeros(3)
-            normal[axis] = -sign
-            u = np.zeros(3)
-            u[(axis + 1) % 3] = 2 * half
-            v = np.zeros(3)
-            v[(axis + 2) % 3] = 2 * half
-            if np.dot(np.cross(u, v), normal) < 0:
-                u, v = v, u
-            origin = np.zeros(3)
-            origin[axis] = sign * half
-            origin -= 0.5 * (u + v)
-            tris.append(oracles.quad_grid_triangles(origin, u, v, 3))
-    return np.concatenate(tris)
-
-
 @pytest.mark.gpu
 def test_rtao_inside_a_closed_box_is_fully_occluded():
     # Watertight traversal + intersection: from inside a closed box every ray hits.
@@ -167,7 +148,7 @@ def test_rtao_inside_a_closed_box_is_fully_occluded():
     from wgpu_psrao.settings import Settings
 
     cam = Camera((0.3, 0.2, 0.4), (-0.5, -0.3, -1.0), (0.0, 1.0, 0.0), 90.0)
-    scene = Scene.from_triangles(_closed_box(1.0), cam, name="box")
+    scene = Scene.from_triangles(oracles.inward_box_triangles(1.0), cam, name="box")
     s = Settings(width=32, height=24, blur=False, method="rtao", samples=64, radius=10.0)
     r = Renderer(scene, s)
     r.render(outputs=("ao", "surface"))

@@ -147,29 +147,10 @@ def test_tilted_far_plane_self_hits_without_offset(monkeypatch):
     assert np.mean(res.ao < 1.0) > 0.05
 
 
-def _closed_box(half):
-    tris = []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            normal = np.zeros(3)
-            normal[axis] = -sign  # faces the inside
-            u = np.zeros(3)
-            u[(axis + 1) % 3] = 2 * half
-            v = np.zeros(3)
-            v[(axis + 2) % 3] = 2 * half
-            if np.dot(np.cross(u, v), normal) < 0:
-                u, v = v, u
-            origin = np.zeros(3)
-            origin[axis] = sign * half
-            origin -= 0.5 * (u + v)
-            tris.append(oracles.quad_grid_triangles(origin, u, v, 3))
-    return np.concatenate(tris)
-
-
 def test_inside_closed_box_is_fully_occluded():
     # robustness.md: a point inside a closed surface has O = 1, exactly
     # (watertightness: no ray may leak through a shared edge).
-    tris = _closed_box(1.0)
+    tris = oracles.inward_box_triangles(1.0)
     rng = np.random.default_rng(7)
     pos = rng.uniform(-0.9, 0.9, (8, 8, 3))
     nrm = rng.normal(size=(8, 8, 3))

@@ -21,6 +21,7 @@ __all__ = [
     "ceiling_triangles",
     "floor_wall_occlusion",
     "floor_wall_triangles",
+    "inward_box_triangles",
     "plane_triangles",
     "quad_grid_triangles",
     "v_groove_face",
@@ -174,6 +175,27 @@ def floor_wall_triangles(size, divisions: int = 4) -> np.ndarray:
     # Wall: edge_u +y, edge_v +z -> y x z = +x.
     wall = quad_grid_triangles((0.0, 0.0, -0.5 * s), (0.0, s, 0.0), (0.0, 0.0, s), divisions)
     return np.concatenate([floor, wall], axis=0)
+
+
+def inward_box_triangles(half, divisions: int = 3) -> np.ndarray:
+    """A closed cube of half-size ``half`` around the origin, wound so every normal faces
+    the inside: a point inside is fully occluded (O = 1) for any radius."""
+    tris = []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            normal = np.zeros(3)
+            normal[axis] = -sign  # faces the inside
+            u = np.zeros(3)
+            u[(axis + 1) % 3] = 2 * half
+            v = np.zeros(3)
+            v[(axis + 2) % 3] = 2 * half
+            if np.dot(np.cross(u, v), normal) < 0:
+                u, v = v, u
+            origin = np.zeros(3)
+            origin[axis] = sign * half
+            origin -= 0.5 * (u + v)
+            tris.append(quad_grid_triangles(origin, u, v, divisions))
+    return np.concatenate(tris)
 
 
 def v_groove_face(alpha, side: int = +1) -> tuple[np.ndarray, np.ndarray]:

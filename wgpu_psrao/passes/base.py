@@ -34,6 +34,12 @@ def storage_bindings(storage: str) -> list[Binding]:
 FRAME_BINDING = Binding(0, "frame", "uniform")
 # the frame buffer again, as storage: loop counts read from it (see lib_frame.wgsl)
 FRAME_COUNTS_BINDING = Binding(3, "frame", "storage_ro")
+# what every AO pass reads and writes, as lib_ao.wgsl declares it
+AO_IO_BINDINGS = [
+    Binding(20, "position", "tex_float"),
+    Binding(21, "normal", "tex_float"),
+    Binding(30, "ao", "store_r32float"),
+]
 MESH_BINDINGS = [Binding(1, "positions", "storage_ro"), Binding(2, "indices", "storage_ro")]
 
 

@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, FRAME_COUNTS_BINDING, Binding, ComputePass, storage_bindings
+from .base import (
+    AO_IO_BINDINGS,
+    FRAME_BINDING,
+    FRAME_COUNTS_BINDING,
+    ComputePass,
+    storage_bindings,
+)
 
 FALLOFF_CODES = {"none": 0, "linear": 1, "quadratic": 2}
 
@@ -17,9 +23,7 @@ class AoPass(ComputePass):
             FRAME_BINDING,
             FRAME_COUNTS_BINDING,
             *storage_bindings(plan.storage),
-            Binding(20, "position", "tex_float"),
-            Binding(21, "normal", "tex_float"),
-            Binding(30, "ao", "store_r32float"),
+            *AO_IO_BINDINGS,
         ]
 
     def defines(self, plan):

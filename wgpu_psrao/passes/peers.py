@@ -15,7 +15,7 @@ each implements and how samples, steps and radius map onto it.
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, FRAME_COUNTS_BINDING, Binding, ComputePass
+from .base import AO_IO_BINDINGS, FRAME_BINDING, FRAME_COUNTS_BINDING, ComputePass
 from .occlusion import FALLOFF_CODES
 
 #: Mean bias (method minus ground truth) on a 90-degree V-groove seen along its
@@ -33,9 +33,7 @@ GROOVE_BIAS: dict[str, tuple[float, float]] = {
 GBUFFER_BINDINGS = [
     FRAME_BINDING,
     FRAME_COUNTS_BINDING,  # loop counts (samples, steps) read from storage: lib_frame.wgsl
-    Binding(20, "position", "tex_float"),
-    Binding(21, "normal", "tex_float"),
-    Binding(30, "ao", "store_r32float"),
+    *AO_IO_BINDINGS,
 ]
 
 

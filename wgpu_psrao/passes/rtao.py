@@ -9,7 +9,14 @@ radius = ray length.
 from __future__ import annotations
 
 from ..bvh import build_bvh
-from .base import FRAME_BINDING, FRAME_COUNTS_BINDING, MESH_BINDINGS, Binding, ComputePass
+from .base import (
+    AO_IO_BINDINGS,
+    FRAME_BINDING,
+    FRAME_COUNTS_BINDING,
+    MESH_BINDINGS,
+    Binding,
+    ComputePass,
+)
 from .occlusion import FALLOFF_CODES
 
 
@@ -32,9 +39,7 @@ class RtaoPass(ComputePass):
             FRAME_COUNTS_BINDING,
             Binding(5, "bvh_nodes", "storage_ro"),
             Binding(6, "bvh_order", "storage_ro"),
-            Binding(20, "position", "tex_float"),
-            Binding(21, "normal", "tex_float"),
-            Binding(30, "ao", "store_r32float"),
+            *AO_IO_BINDINGS,
         ]
 
     def constants(self, plan):

@@ -43,6 +43,7 @@ class FramePlan:
     view: str
     falloff: str
     method: str = "psrao"
+    march: str = "linear"  # psrao's march (settings.MARCHES)
 
     @property
     def ao_final(self) -> str:
@@ -114,4 +115,5 @@ def make_plan(
         view=view,
         falloff=settings.falloff,
         method=settings.method,
+        march=settings.march,
     )

@@ -22,6 +22,7 @@ STORAGE_MODES = ("packed", "float", "triangle-id")
 FALLOFFS = ("none", "linear", "quadratic")
 VIEWS = ("final", "ao", "normal", "depth", "ids", "vertex0", "vertex1", "vertex2")
 METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
+MARCHES = ("linear", "hierarchical")
 
 # Stages in frame order; a setting invalidates its stage and every later one.
 STAGES = ("triangle", "surface", "ao", "blur", "composite")
@@ -74,6 +75,16 @@ class Settings:
     )
     steps: int = setting(
         16, lo=1, hi=1024, units="steps", stage="ao", help="screen-space march steps per direction"
+    )
+    march: str = setting(
+        "linear",
+        choices=MARCHES,
+        stage="ao",
+        shader=True,
+        help="psrao's screen-space march: linear (the thesis: S fixed steps, the triangle stored "
+        "at each) or hierarchical (every texel the ray crosses, tiles in front of the surface "
+        "skipped through a depth pyramid, a closed per-texel surface); for hierarchical, "
+        "--steps caps the traversal iterations per direction",
     )
     radius: float = setting(
         0.5, lo=1e-12, hi=1e12, units="world units", stage="ao", help="ambient occlusion radius"

@@ -14,6 +14,9 @@ from .settings import Settings
 
 OUTPUTS = ("image", "ao", "surface")
 
+# textures with a mip chain (the depth pyramid: one level per mip, passes/hiz.py)
+MIPMAPPED = {"hiz"}
+
 # texture resource -> its format
 TEXTURES = {
     "depth": "depth32float",
@@ -24,7 +27,10 @@ TEXTURES = {
     "tri_id": "r32uint",
     "position": "rgba32float",
     "normal": "rgba32float",
+    "hiz": "rg32float",
+    "hiz_patch": "rgba32float",
     "ao": "r32float",
+    "ao_iterations": "r32float",
     "ao_tmp": "r32float",
     "ao_blurred": "r32float",
     "color": "rgba8unorm",
@@ -49,8 +55,15 @@ class FramePlan:
     def ao_final(self) -> str:
         return "ao_blurred" if self.blur else "ao"
 
+    @property
+    def hiz(self) -> bool:
+        """The frame builds a depth pyramid: psrao's hierarchical march reads it."""
+        return self.ao and self.method == "psrao" and self.march == "hierarchical"
+
     def pass_names(self) -> list[str]:
         names = ["triangle", "surface"]
+        if self.hiz:
+            names.append("hiz")
         if self.ao:
             names.append("ao")
         if self.blur:
@@ -63,8 +76,12 @@ class FramePlan:
         from .passes.triangle import TARGETS
 
         names = ["depth", *(n for n, _ in TARGETS[self.storage]), "position", "normal"]
+        if self.hiz:
+            names += ["hiz", "hiz_patch"]
         if self.ao:
             names.append("ao")
+        if self.view == "iterations":
+            names.append("ao_iterations")
         if self.blur:
             names += ["ao_tmp", "ao_blurred"]
         if self.composite:
@@ -80,7 +97,8 @@ def pass_writes(name: str, storage: str) -> tuple[str, ...]:
         return ("depth", *(n for n, _ in TARGETS[storage]))
     return {
         "surface": ("position", "normal"),
-        "ao": ("ao",),
+        "hiz": ("hiz", "hiz_patch"),
+        "ao": ("ao", "ao_iterations"),
         "blur_x": ("ao_tmp",),
         "blur_y": ("ao_blurred",),
         "composite": ("color",),
@@ -99,7 +117,15 @@ def make_plan(
         raise culprit(
             Settings.flag_of("view"), "view 'ao' needs the effect \"ao\" in the scene's effects"
         )
-    wants_ao = "ao" in outputs or (image and view in ("final", "ao"))
+    if view == "iterations" and not (
+        "ao" in effects and settings.method == "psrao" and settings.march == "hierarchical"
+    ):
+        raise culprit(
+            Settings.flag_of("view"),
+            "view 'iterations' shows the hierarchical march: it needs --method psrao, "
+            '--march hierarchical and the effect "ao"',
+        )
+    wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations"))
     ao = "ao" in effects and wants_ao
     blur = ao and "blur" in effects and settings.blur
     # Without AO the triangle storage is only a visibility buffer (4 bytes/pixel).

@@ -19,6 +19,7 @@ FORMAT_BYTES = {
     "r32uint": 4,
     "r32float": 4,
     "rgba8unorm": 4,
+    "rg32float": 8,
     "rgba32uint": 16,
     "rgba32float": 16,
 }
@@ -117,6 +118,15 @@ def _create_context(without_features: tuple[str, ...] = (), limits_override=None
     return GpuContext(adapter, device, frozenset(device.features), dict(device.limits), ctx_lost)
 
 
+def mip_sizes(size: tuple[int, int], levels: int) -> list[tuple[int, int]]:
+    """Sizes of a texture's mip levels, as WebGPU makes them: max(1, floor(size / 2^l))."""
+    return [(max(1, size[0] >> level), max(1, size[1] >> level)) for level in range(levels)]
+
+
+def texture_bytes(size: tuple[int, int], fmt: str, mips: int = 1) -> int:
+    return sum(w * h for w, h in mip_sizes(size, mips)) * FORMAT_BYTES[fmt]
+
+
 class ResourceTracker:
     """Creates labelled buffers and textures and keeps count of their bytes."""
 
@@ -126,12 +136,16 @@ class ResourceTracker:
         self.created = 0  # lifetime count: a steady frame loop must not grow it
         self._generation: dict[str, int] = {}  # which creation of a name is live
 
-    def texture(self, name: str, size: tuple[int, int], fmt: str, usage: int):
+    def texture(self, name: str, size: tuple[int, int], fmt: str, usage: int, mips: int = 1):
         self.release(name)
         tex = self.device.create_texture(
-            label=f"psrao:{name}", size=(size[0], size[1], 1), format=fmt, usage=usage
+            label=f"psrao:{name}",
+            size=(size[0], size[1], 1),
+            format=fmt,
+            usage=usage,
+            mip_level_count=mips,
         )
-        self.items[name] = (tex, size[0] * size[1] * FORMAT_BYTES[fmt])
+        self.items[name] = (tex, texture_bytes(size, fmt, mips))
         self._created(name)
         return tex
 

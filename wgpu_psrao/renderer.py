@@ -15,14 +15,23 @@ import numpy as np
 
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
-from .frame import TEXTURES, FramePlan, make_plan, pass_writes
-from .gpu import FORMAT_BYTES, GpuContext, ResourceTracker, get_context
-from .passes import AO_PASSES, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
+from .frame import MIPMAPPED, TEXTURES, FramePlan, make_plan, pass_writes
+from .gpu import FORMAT_BYTES, GpuContext, ResourceTracker, get_context, texture_bytes
+from .passes import (
+    AO_PASSES,
+    BlurPass,
+    CompositePass,
+    HizPass,
+    Pass,
+    SurfacePass,
+    TrianglePass,
+)
 from .passes.base import layout_entry
+from .passes.hiz import hiz_levels, hiz_size
 from .scene import Scene
 from .settings import Settings
 from .shaders import compile_shader
-from .structs import FRAME_PARAMS
+from .structs import FRAME_PARAMS, MARCH_STATS
 
 
 @dataclass
@@ -49,7 +58,14 @@ class Renderer:
         self.res = ResourceTracker(self.device)
         self.passes: dict[str, Pass] = {
             p.name: p
-            for p in (TrianglePass(), SurfacePass(), BlurPass(0), BlurPass(1), CompositePass())
+            for p in (
+                TrianglePass(),
+                SurfacePass(),
+                HizPass(),
+                BlurPass(0),
+                BlurPass(1),
+                CompositePass(),
+            )
         }
         self.ao_passes: dict[str, Pass] = {name: cls() for name, cls in AO_PASSES.items()}
         self._modules: dict[tuple, object] = {}
@@ -193,6 +209,7 @@ class Renderer:
         u["blur_depth_sigma"] = settings.blur_depth_sigma
         u["blur_normal_power"] = settings.blur_normal_power
         u["ambient"] = settings.ambient
+        u["hiz_levels"] = hiz_levels((w, h))
         return u
 
     # ------------------------------------------------------- pipelines & c.
@@ -219,19 +236,26 @@ class Renderer:
             self.pipeline_creations += 1
         return self._pipelines[key]
 
-    def bind_group(self, p: Pass, plan: FramePlan, pipeline):
+    def bind_group(self, p: Pass, plan: FramePlan, pipeline, views: dict | None = None):
+        """The bind group of a pass's bindings; ``views`` gives a texture's view
+        arguments (e.g. one mip of the depth pyramid) by resource name."""
         bindings = p.bindings(plan)
+        views = views or {}
         # keyed by the live creation of every bound resource: a re-created buffer or
         # texture (a resize, a new scene, a pass's own buffers) gets a new bind group
-        key = (p.pipeline_key(plan), tuple(self.res.generation(b.resource) for b in bindings))
+        key = (
+            p.pipeline_key(plan),
+            tuple(self.res.generation(b.resource) for b in bindings),
+            tuple(sorted((k, tuple(sorted(v.items()))) for k, v in views.items())),
+        )
         if key not in self._bind_groups:
             entries = []
             for b in bindings:
                 obj = self.res.get(b.resource)
-                if b.kind in ("uniform", "storage_ro"):
+                if b.kind in ("uniform", "storage_ro", "storage_rw"):
                     resource = {"buffer": obj, "offset": 0, "size": obj.size}
                 else:
-                    resource = obj.create_view()
+                    resource = obj.create_view(**views.get(b.resource, {}))
                 entries.append({"binding": b.index, "resource": resource})
             self._bind_groups[key] = self.device.create_bind_group(
                 label=f"psrao:{p.name}", layout=pipeline.get_bind_group_layout(0), entries=entries
@@ -259,7 +283,9 @@ class Renderer:
             self._bind_groups.clear()
         for name in wanted:
             if name not in self.res:
-                self.res.texture(name, plan.size, TEXTURES[name], _texture_usage(TEXTURES[name]))
+                fmt = TEXTURES[name]
+                size, mips = texture_shape(name, plan.size)
+                self.res.texture(name, size, fmt, _texture_usage(fmt), mips=mips)
                 self._bind_groups.clear()
                 # a new texture holds nothing yet: the pass that writes it must run
                 for writer in [
@@ -273,8 +299,7 @@ class Renderer:
     @staticmethod
     def memory_estimate(plan: FramePlan) -> dict[str, int]:
         """Bytes each texture of ``plan`` needs, computed before allocating."""
-        w, h = plan.size
-        return {name: w * h * FORMAT_BYTES[TEXTURES[name]] for name in plan.textures()}
+        return {name: _texture_bytes(name, plan.size) for name in plan.textures()}
 
     # ------------------------------------------------------------------ render
     def plan(
@@ -431,6 +456,23 @@ class Renderer:
     def ao(self, blurred: bool = False) -> np.ndarray:
         return self.read_texture("ao_blurred" if blurred else "ao").copy()
 
+    def march_stats(self) -> dict | None:
+        """What the last hierarchical AO pass counted: directions the iteration cap cut
+        short (``cut_short``), pixels marched, the most iterations of one pixel (all
+        its directions) and the directions marched; None when no such pass ran."""
+        if "march_stats" not in self.res or not self.plan().hiz:
+            return None
+        raw = self.device.queue.read_buffer(self.res.get("march_stats"))
+        stats = np.frombuffer(raw, dtype=MARCH_STATS.dtype, count=1)[0]
+        pixels = int(stats["pixels"])
+        return {
+            "cut_short": int(stats["cut_short"]),
+            "pixels": pixels,
+            "directions": pixels * self.settings.samples,
+            "max_iterations_per_pixel": int(stats["max_iterations"]),
+            "cap": self.settings.steps,
+        }
+
     def surface(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """mask (H, W) bool, world position (H, W, 3) float32, unit normal (H, W, 3) float32."""
         pos = self.read_texture("position")
@@ -441,6 +483,18 @@ class Renderer:
         normal = nrm[..., :3].copy()
         normal[~mask] = 0.0
         return mask, world.astype(np.float32), normal
+
+
+def texture_shape(name: str, size: tuple[int, int]) -> tuple[tuple[int, int], int]:
+    """(level-0 size, mip levels) of a frame texture for an image of ``size``."""
+    if name in MIPMAPPED:
+        return hiz_size(size), hiz_levels(size)
+    return size, 1
+
+
+def _texture_bytes(name: str, size: tuple[int, int]) -> int:
+    shape, mips = texture_shape(name, size)
+    return texture_bytes(shape, TEXTURES[name], mips)
 
 
 def weld(positions: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,17 @@ from .errors import culprit
 
 STORAGE_MODES = ("packed", "float", "triangle-id")
 FALLOFFS = ("none", "linear", "quadratic")
-VIEWS = ("final", "ao", "normal", "depth", "ids", "vertex0", "vertex1", "vertex2")
+VIEWS = (
+    "final",
+    "ao",
+    "normal",
+    "depth",
+    "ids",
+    "vertex0",
+    "vertex1",
+    "vertex2",
+    "iterations",
+)
 METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 
@@ -74,7 +84,13 @@ class Settings:
         16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"
     )
     steps: int = setting(
-        16, lo=1, hi=1024, units="steps", stage="ao", help="screen-space march steps per direction"
+        16,
+        lo=1,
+        hi=1024,
+        units="steps",
+        stage="ao",
+        help="screen-space march steps per direction (hierarchical march: the cap on "
+        "traversal iterations per direction; the directions it cuts short are counted)",
     )
     march: str = setting(
         "linear",

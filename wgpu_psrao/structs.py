@@ -17,6 +17,7 @@ _TYPES: dict[str, tuple[int, int, str, int]] = {
     "f32": (4, 4, "<f4", 1),
     "u32": (4, 4, "<u4", 1),
     "i32": (4, 4, "<i4", 1),
+    "atomic<u32>": (4, 4, "<u4", 1),
     "vec2f": (8, 8, "<f4", 2),
     "vec2u": (8, 8, "<u4", 2),
     "vec3f": (12, 16, "<f4", 3),
@@ -101,11 +102,22 @@ FRAME_PARAMS = StructSpec(
         ("blur_depth_sigma", "f32", "blur: relative depth difference tolerated"),
         ("blur_normal_power", "f32", "blur: exponent on the normal agreement"),
         ("ambient", "f32", "composite: ambient share of the shading"),
-        ("pad0", "f32", ""),
+        ("hiz_levels", "u32", "depth pyramid levels (hierarchical march)"),
     ),
 )
 
-ALL_STRUCTS = (FRAME_PARAMS,)
+# What the hierarchical march counts per AO dispatch (read back for meta.json).
+MARCH_STATS = StructSpec(
+    "MarchStats",
+    (
+        ("cut_short", "atomic<u32>", "directions the iteration cap ended early"),
+        ("pixels", "atomic<u32>", "pixels marched"),
+        ("max_iterations", "atomic<u32>", "most iterations of one pixel (all its directions)"),
+        ("pad0", "u32", ""),
+    ),
+)
+
+ALL_STRUCTS = (FRAME_PARAMS, MARCH_STATS)
 
 
 def wgsl_structs() -> str:

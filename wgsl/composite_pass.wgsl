@@ -13,6 +13,21 @@
 //!if READS_AO
 @group(0) @binding(33) var in_ao: texture_2d<f32>;
 //!endif
+//!if VIEW_ITERATIONS
+@group(0) @binding(34) var in_iterations: texture_2d<f32>;
+
+// Heatmap ramp for x in [0, 1]: dark blue, cyan, yellow, red.
+fn heat(x: f32) -> vec3f {
+    let t = clamp(x, 0.0, 1.0);
+    let c0 = vec3f(0.05, 0.05, 0.35);
+    let c1 = vec3f(0.0, 0.75, 0.9);
+    let c2 = vec3f(1.0, 0.9, 0.1);
+    let c3 = vec3f(0.85, 0.05, 0.05);
+    if (t < 1.0 / 3.0) { return mix(c0, c1, t * 3.0); }
+    if (t < 2.0 / 3.0) { return mix(c1, c2, t * 3.0 - 1.0); }
+    return mix(c2, c3, t * 3.0 - 2.0);
+}
+//!endif
 @group(0) @binding(40) var out_color: texture_storage_2d<rgba8unorm, write>;
 
 fn background(texel: vec2i) -> vec3f {
@@ -61,6 +76,12 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if VIEW_DEPTH
     let span = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
     color = vec3f(select(0.0, 1.0 - clamp((nz.w - ps_frame.depth_lo) / span, 0.0, 1.0), covered));
+//!endif
+//!if VIEW_ITERATIONS
+    // Hierarchical march: mean traversal iterations per direction over the cap
+    // (--steps), so red is where the cap cuts rays short.
+    let its = textureLoad(in_iterations, texel, 0).x;
+    color = select(background(texel) * 0.3, heat(its / f32(max(ps_frame.steps, 1u))), covered);
 //!endif
 //!if VIEW_IDS
     let tri = ps_load_triangle(texel);

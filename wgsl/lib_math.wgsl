@@ -3,6 +3,10 @@
 
 const PS_PI: f32 = 3.14159265358979;
 
+// Largest finite float32 (WGSL has no infinity literal): e.g. the depth bound of
+// an empty pyramid cell, which never blocks a skip.
+const PS_BIG: f32 = 3.40282347e38;
+
 // WGSL lets an implementation assume no Inf/NaN exists, so `x == x` tests may be
 // folded away. Test the exponent bits instead (robustness.md, "WGSL behaviour").
 fn ps_is_finite(x: f32) -> bool {

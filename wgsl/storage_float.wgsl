@@ -19,3 +19,8 @@ fn ps_load_triangle(texel: vec2i) -> PsTri {
         id,
     );
 }
+
+// The triangle id + 1 alone (0: empty), for marches that test a triangle once.
+fn ps_load_id(texel: vec2i) -> u32 {
+    return textureLoad(ps_tri_id, texel, 0).x;
+}

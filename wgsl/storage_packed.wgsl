@@ -21,3 +21,8 @@ fn ps_load_triangle(texel: vec2i) -> PsTri {
         w.w,
     );
 }
+
+// The triangle id + 1 alone (0: empty), for marches that test a triangle once.
+fn ps_load_id(texel: vec2i) -> u32 {
+    return textureLoad(ps_tri_packed, texel, 0).w;
+}

@@ -4,6 +4,7 @@
 |-----------|---------|-----------------------------------------|-------------------------|
 | triangle  | raster  | frame, positions, indices               | triangle storage, depth |
 | surface   | compute | frame, triangle storage (+ mesh)        | position, normal        |
+| hiz       | compute | frame, position, normal                 | hiz (mips), hiz_patch   |
 | ao        | compute | frame, position, normal, triangle stor. | ao                      |
 | blur_x/y  | compute | frame, normal, ao / ao_tmp              | ao_tmp / ao_blurred     |
 | composite | compute | frame, what its view reads              | color                   |
@@ -16,6 +17,7 @@ buffers.
 from .base import Binding, Pass, storage_bindings
 from .blur import BlurPass
 from .composite import CompositePass
+from .hiz import HizPass
 from .occlusion import AoPass
 from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass
 from .rtao import RtaoPass
@@ -39,6 +41,7 @@ __all__ = [
     "Binding",
     "BlurPass",
     "CompositePass",
+    "HizPass",
     "Pass",
     "SurfacePass",
     "TrianglePass",

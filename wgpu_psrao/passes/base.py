@@ -14,7 +14,7 @@ if TYPE_CHECKING:
 class Binding:
     index: int
     resource: str
-    kind: str  # uniform | storage_ro | tex_float | tex_uint | store_<format>
+    kind: str  # uniform | storage_ro | storage_rw | tex_float | tex_uint | store_<format>
 
 
 def storage_bindings(storage: str) -> list[Binding]:
@@ -54,6 +54,8 @@ def layout_entry(b: Binding, visibility: int) -> dict:
             "visibility": visibility,
             "buffer": {"type": "read-only-storage"},
         }
+    if b.kind == "storage_rw":
+        return {"binding": b.index, "visibility": visibility, "buffer": {"type": "storage"}}
     if b.kind in ("tex_float", "tex_uint"):
         sample = "unfilterable-float" if b.kind == "tex_float" else "uint"
         return {"binding": b.index, "visibility": visibility, "texture": {"sample_type": sample}}
@@ -79,6 +81,10 @@ class Pass:
     def bindings(self, plan: FramePlan) -> list[Binding]:
         raise NotImplementedError
 
+    def shader_for(self, plan: FramePlan) -> str:
+        """The shader file of this pass for ``plan`` (part of the pipeline key)."""
+        return self.shader
+
     def defines(self, plan: FramePlan) -> dict:
         return {}
 
@@ -88,7 +94,7 @@ class Pass:
     def pipeline_key(self, plan: FramePlan) -> tuple:
         return (
             self.name,
-            self.shader,
+            self.shader_for(plan),
             tuple(sorted(self.defines(plan).items())),
             tuple(sorted(self.constants(plan).items())),
         )
@@ -106,7 +112,7 @@ class ComputePass(Pass):
     def create_pipeline(self, r: Renderer, plan: FramePlan):
         import wgpu
 
-        module = r.shader_module(self.shader, self.defines(plan))
+        module = r.shader_module(self.shader_for(plan), self.defines(plan))
         layout = r.bind_group_layout(self.bindings(plan), wgpu.ShaderStage.COMPUTE)
         return r.device.create_compute_pipeline(
             label=f"psrao:{self.name}",

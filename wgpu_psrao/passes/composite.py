@@ -15,8 +15,9 @@ class CompositePass(ComputePass):
         view = plan.view
         return {
             "triangles": view == "ids" or view.startswith("vertex"),
-            "normal": view in ("final", "ao", "normal", "depth"),
+            "normal": view in ("final", "ao", "normal", "depth", "iterations"),
             "ao": plan.ao and view in ("final", "ao"),
+            "iterations": view == "iterations",
         }
 
     def bindings(self, plan):
@@ -28,6 +29,8 @@ class CompositePass(ComputePass):
             out.append(Binding(21, "normal", "tex_float"))
         if reads["ao"]:
             out.append(Binding(33, plan.ao_final, "tex_float"))
+        if reads["iterations"]:
+            out.append(Binding(34, "ao_iterations", "tex_float"))
         return [*out, Binding(40, "color", "store_rgba8unorm")]
 
     def defines(self, plan):

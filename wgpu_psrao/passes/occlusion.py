@@ -1,16 +1,30 @@
-"""AO pass: the thesis' screen-space march with exact ray-triangle tests (3.2.2)."""
+"""AO pass: the thesis' screen-space march with exact ray-triangle tests (3.2.2).
+
+``march = "linear"`` is the thesis' march (wgsl/ao_pass.wgsl, kept unchanged so
+the thesis stays reproducible); ``"hierarchical"`` visits every texel the ray
+crosses through the depth pyramid and tests each texel's closed surface patch
+as well (wgsl/ao_hiz_pass.wgsl, docs/march.md).
+"""
 
 from __future__ import annotations
 
+from ..structs import MARCH_STATS
 from .base import (
     AO_IO_BINDINGS,
     FRAME_BINDING,
     FRAME_COUNTS_BINDING,
+    Binding,
     ComputePass,
     storage_bindings,
 )
 
 FALLOFF_CODES = {"none": 0, "linear": 1, "quadratic": 2}
+
+HIZ_BINDINGS = [
+    Binding(40, "hiz", "tex_float"),
+    Binding(41, "hiz_patch", "tex_float"),
+    Binding(42, "march_stats", "storage_rw"),
+]
 
 
 class AoPass(ComputePass):
@@ -18,16 +32,43 @@ class AoPass(ComputePass):
     shader = "ao_pass.wgsl"
     stage = "ao"
 
+    @staticmethod
+    def _hierarchical(plan) -> bool:
+        return plan.march == "hierarchical"
+
+    def shader_for(self, plan) -> str:
+        return "ao_hiz_pass.wgsl" if self._hierarchical(plan) else "ao_pass.wgsl"
+
     def bindings(self, plan):
-        return [
+        out = [
             FRAME_BINDING,
             FRAME_COUNTS_BINDING,
             *storage_bindings(plan.storage),
             *AO_IO_BINDINGS,
         ]
+        if self._hierarchical(plan):
+            out += HIZ_BINDINGS
+            if plan.view == "iterations":
+                out.append(Binding(43, "ao_iterations", "store_r32float"))
+        return out
 
     def defines(self, plan):
-        return {"STORAGE": plan.storage.replace("-", "_")}
+        d = {"STORAGE": plan.storage.replace("-", "_")}
+        if self._hierarchical(plan):
+            d["ITERATIONS"] = int(plan.view == "iterations")
+        return d
+
+    def prepare(self, r, plan) -> None:
+        if not self._hierarchical(plan):
+            return
+        if "march_stats" not in r.res:
+            import wgpu
+
+            u = wgpu.BufferUsage
+            size = MARCH_STATS.dtype.itemsize
+            r.res.buffer("march_stats", size, u.STORAGE | u.COPY_SRC | u.COPY_DST)
+        # the counts are per dispatch: zero them before it
+        r.device.queue.write_buffer(r.res.get("march_stats"), 0, MARCH_STATS.zeros().tobytes())
 
     def constants(self, plan):
         return {"FALLOFF": FALLOFF_CODES[plan.falloff]}

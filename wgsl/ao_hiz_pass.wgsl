@@ -1,0 +1,324 @@
+// AO pass (compute), hierarchical march (issue 10, docs/march.md). Same
+// directions, segment and estimator as the thesis' linear march (ao_pass.wgsl),
+// a different search along each direction's screen segment:
+// - every texel the segment crosses is visited (a conservative 2D DDA over the
+//   integer cell the ray is in, never a float position rounded to a cell);
+// - a depth pyramid (hiz_*_pass.wgsl) skips cells whose surface the ray passes
+//   entirely in front of or behind: hierarchical-Z traversal (Uludag 2014,
+//   "Hi-Z Screen-Space Cone-Traced Reflections"; McGuire and Mara 2014,
+//   "Efficient GPU Screen-Space Ray Tracing"), for occlusion rays that stop at
+//   the first hit: up a level after a skip, down a level where a cell may hold
+//   a crossing, the tests at level 0;
+// - at a visited texel: the exact watertight test against its stored triangle
+//   (as the linear march), and a crossing of the texel's patch (its plane within
+//   its footprint, lib_patch.wgsl), so the front surface is closed at any
+//   tessellation. Between two texels whose surfaces continue each other, a ray
+//   in front of the first at their shared edge and behind the second there
+//   passed through the step between the two planes: a hit too (watertight).
+// --steps caps the traversal iterations per direction (one pyramid fetch each);
+// directions the cap cuts short are counted (ps_march_stats) and count as open.
+//! include "lib_ao.wgsl"
+//! include "lib_camera.wgsl"
+//! include "lib_intersect.wgsl"
+//! include "lib_march.wgsl"
+//! include "lib_patch.wgsl"
+//! include "lib_sampling.wgsl"
+//! include "storage_{STORAGE}.wgsl"
+
+// Pyramid level l is mip l of in_hiz: (near, far) 1/depth per cell.
+@group(0) @binding(40) var in_hiz: texture_2d<f32>;
+@group(0) @binding(41) var in_hiz_patch: texture_2d<f32>;
+@group(0) @binding(42) var<storage, read_write> ps_march_stats: MarchStats;
+//!if ITERATIONS
+@group(0) @binding(43) var out_iterations: texture_storage_2d<r32float, write>;
+//!endif
+
+// One direction's screen segment a -> a + d (pixels) and the 3D ray under it:
+// o + t w for t in [0, tb]; clip w (= view depth) wo at a and wb at the end;
+// inv_d = 1 / d per axis (0 where d is 0: that axis never exits).
+struct PsSegment {
+    o: vec3f,
+    w: vec3f,
+    a: vec2f,
+    d: vec2f,
+    inv_d: vec2f,
+    wo: f32,
+    wb: f32,
+    tb: f32,
+    iz_o: f32,  // 1 / wo
+    iz_b: f32,  // 1 / wb
+}
+
+// Ray parameter t at screen parameter f (perspective-correct: 1/w is affine in
+// screen space, so t = tb f wo / (f wo + (1 - f) wb)).
+fn seg_t(s: PsSegment, f: f32) -> f32 {
+    return s.tb * (f * s.wo) / (f * s.wo + (1.0 - f) * s.wb);
+}
+
+// Inverse view depth of the ray at screen parameter f: affine in f.
+fn seg_iz(s: PsSegment, f: f32) -> f32 {
+    return mix(s.iz_o, s.iz_b, f);
+}
+
+// Screen parameter of ray parameter t in [0, tb].
+fn seg_f(s: PsSegment, t: f32) -> f32 {
+    let l = t / s.tb;
+    return l * s.wb / (s.wo + l * (s.wb - s.wo));
+}
+
+struct PsMarchResult {
+    t: f32,  // distance of the first hit, or -1: open
+    iterations: u32,
+    cut: bool,  // the cap ended the march before the segment's end
+}
+
+// The far screen parameter at which the segment leaves the axis-aligned cell
+// [lo, hi) (pixels), and whether it leaves through an x side.
+fn cell_exit(s: PsSegment, lo: vec2f, hi: vec2f) -> vec2f {
+    let side = select(lo, hi, s.d > vec2f(0.0));
+    let fe = select(vec2f(PS_BIG), (side - s.a) * s.inv_d, s.d != vec2f(0.0));
+    return vec2f(min(fe.x, fe.y), select(0.0, 1.0, fe.x <= fe.y));
+}
+
+// The texel just past the cell [lo, hi) (integer texels) where the segment
+// leaves it at f, through an x side or a y side. The other coordinate comes from
+// the exit point, clamped into the cell and never backwards, so rounding can
+// neither skip a texel row nor revisit one.
+fn next_texel(s: PsSegment, cur: vec2i, lo: vec2i, hi: vec2i, f: f32, by_x: bool) -> vec2i {
+    let e = s.a + f * s.d;
+    var out = cur;
+    if (by_x) {
+        out.x = select(lo.x - 1, hi.x, s.d.x > 0.0);
+        var y = clamp(i32(floor(e.y)), lo.y, hi.y - 1);
+        if (s.d.y > 0.0) { y = max(y, cur.y); }
+        if (s.d.y < 0.0) { y = min(y, cur.y); }
+        if (s.d.y == 0.0) { y = cur.y; }
+        out.y = y;
+    } else {
+        out.y = select(lo.y - 1, hi.y, s.d.y > 0.0);
+        var x = clamp(i32(floor(e.x)), lo.x, hi.x - 1);
+        if (s.d.x > 0.0) { x = max(x, cur.x); }
+        if (s.d.x < 0.0) { x = min(x, cur.x); }
+        if (s.d.x == 0.0) { x = cur.x; }
+        out.x = x;
+    }
+    return out;
+}
+
+// The edge bit of the side through which a texel is entered.
+fn entry_edge(s: PsSegment, by_x: bool) -> u32 {
+    if (by_x) {
+        return select(PS_EDGE_RIGHT, PS_EDGE_LEFT, s.d.x > 0.0);
+    }
+    return select(PS_EDGE_DOWN, PS_EDGE_UP, s.d.y > 0.0);
+}
+
+// The part [fa, fb] of [f0, f1] (inside texel t) that lies in the texel's patch:
+// on a side that does not continue (mask bit clear) the patch stops at the
+// pixel centre's line. Empty when fa > fb.
+fn patch_span(s: PsSegment, t: vec2i, mask: u32, f0: f32, f1: f32) -> vec2f {
+    var fa = f0;
+    var fb = f1;
+    let c = vec2f(t) + 0.5;
+    if ((mask & PS_EDGE_LEFT) == 0u) {  // x >= c.x
+        if (s.d.x > 0.0) { fa = max(fa, (c.x - s.a.x) * s.inv_d.x); }
+        if (s.d.x < 0.0) { fb = min(fb, (c.x - s.a.x) * s.inv_d.x); }
+        if (s.d.x == 0.0 && s.a.x < c.x) { fb = -1.0; }
+    }
+    if ((mask & PS_EDGE_RIGHT) == 0u) {  // x <= c.x
+        if (s.d.x > 0.0) { fb = min(fb, (c.x - s.a.x) * s.inv_d.x); }
+        if (s.d.x < 0.0) { fa = max(fa, (c.x - s.a.x) * s.inv_d.x); }
+        if (s.d.x == 0.0 && s.a.x > c.x) { fb = -1.0; }
+    }
+    if ((mask & PS_EDGE_UP) == 0u) {  // y >= c.y
+        if (s.d.y > 0.0) { fa = max(fa, (c.y - s.a.y) * s.inv_d.y); }
+        if (s.d.y < 0.0) { fb = min(fb, (c.y - s.a.y) * s.inv_d.y); }
+        if (s.d.y == 0.0 && s.a.y < c.y) { fb = -1.0; }
+    }
+    if ((mask & PS_EDGE_DOWN) == 0u) {  // y <= c.y
+        if (s.d.y > 0.0) { fb = min(fb, (c.y - s.a.y) * s.inv_d.y); }
+        if (s.d.y < 0.0) { fa = max(fa, (c.y - s.a.y) * s.inv_d.y); }
+        if (s.d.y == 0.0 && s.a.y > c.y) { fb = -1.0; }
+    }
+    return vec2f(fa, fb);
+}
+
+fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsMarchResult {
+    let top = max(levels, 1u) - 1u;
+    var out = PsMarchResult(-1.0, 0u, false);
+    var best = PS_BIG;  // nearest exact-test hit so far (falloff weights need the nearest)
+    var f_end = 1.0;
+    var last_id = own_id;
+    // Leave the start texel (the pixel's own surface: nothing to test there).
+    var cur = vec2i(floor(s.a));
+    var ex = cell_exit(s, vec2f(cur), vec2f(cur + 1));
+    var f = clamp(ex.x, 0.0, f_end);
+    var by_x = ex.y > 0.5;
+    cur = next_texel(s, cur, cur, cur + 1, f, by_x);
+    // Whether the ray, where it enters `cur`, is known to be in front of the
+    // surface of the texel it came from (the riser test needs it).
+    var front_before = true;
+    var level = 0u;
+    loop {
+        if (!(f < f_end) || !ps_in_bounds(cur, ps_frame.size)) {
+            break;
+        }
+        if (out.iterations >= cap) {
+            out.cut = true;
+            break;
+        }
+        out.iterations += 1u;
+        let cell = cur >> vec2u(level);
+        let lo = cell << vec2u(level);
+        let hi = (cell + 1) << vec2u(level);
+        ex = cell_exit(s, vec2f(lo), vec2f(hi));
+        let f_exit = clamp(ex.x, f, f_end);
+        let exit_by_x = ex.y > 0.5;
+        let bounds = textureLoad(in_hiz, cell, i32(level)).xy;  // (near, far) 1/depth
+        let iz0 = seg_iz(s, f);
+        let iz1 = seg_iz(s, f_exit);
+        let in_front = min(iz0, iz1) > bounds.x;
+        let behind = max(iz0, iz1) < bounds.y;
+        if (in_front || behind) {
+            front_before = in_front;
+            level = min(level + 1u, top);  // skipped: try a coarser cell next
+        } else if (level > 0u) {
+            level -= 1u;  // a crossing may lie in this cell: look closer
+            continue;
+        } else {
+            // Level 0: the texel's patch, then its stored triangle.
+            let id = ps_load_id(cur);
+            if (id == own_id) {
+                front_before = true;  // the ray leaves its own plane in front of it
+            } else {
+                let pt = ps_patch_unpack(textureLoad(in_hiz_patch, cur, 0));
+                let span = patch_span(s, cur, pt.mask, f, f_exit);
+                var exit_front = false;
+                var t_patch = PS_BIG;
+                if (span.x <= span.y) {
+                    let ta = seg_t(s, span.x);
+                    let tb = seg_t(s, span.y);
+                    let sa = dot(pt.n, s.o + ta * s.w) - pt.d;  // > 0: in front (n faces the eye)
+                    let sb = dot(pt.n, s.o + tb * s.w) - pt.d;
+                    let entered = span.x == f && (pt.mask & entry_edge(s, by_x)) != 0u;
+                    if (entered && front_before && sa <= 0.0) {
+                        t_patch = ta;  // through the step between two planes
+                    } else if ((sa > 0.0 && sb <= 0.0) || (sa <= 0.0 && sb > 0.0)) {
+                        t_patch = ta + (tb - ta) * (sa / (sa - sb));
+                    }
+                    exit_front = span.y == f_exit && sb > 0.0;
+                }
+                front_before = exit_front;
+                if (t_patch < PS_BIG && FALLOFF == 0u) {
+                    best = t_patch;
+                    break;
+                }
+                // The exact test of the stored triangle, once per triangle: it
+                // reaches beyond the texel (large triangles; thin objects, whose
+                // silhouette texels hold half a patch).
+                // The texel's plane is the triangle's: a ray that does not cross
+                // it within R cannot hit the triangle (a cheap cull of the test).
+                let t_plane = (pt.d - dot(pt.n, s.o)) / dot(pt.n, s.w);
+                if (id != last_id && t_plane > 0.0 && t_plane <= r) {
+                    last_id = id;
+                    let tri = ps_load_triangle(cur);
+                    let t = ps_intersect_triangle(s.o, s.w, tri.v0, tri.v1, tri.v2, r);
+                    if (t > 0.0) {
+                        best = min(best, t);
+                        if (FALLOFF == 0u) {
+                            break;  // any hit occludes fully: no need for the nearest
+                        }
+                        if (t < s.tb) {
+                            f_end = min(f_end, seg_f(s, t));  // only nearer hits matter now
+                        }
+                    }
+                }
+                if (t_patch < PS_BIG) {
+                    best = min(best, t_patch);
+                    break;
+                }
+            }
+        }
+        cur = next_texel(s, cur, lo, hi, f_exit, exit_by_x);
+        by_x = exit_by_x;
+        f = f_exit;
+    }
+    if (best < PS_BIG) {
+        out.t = best;
+        out.cut = false;
+    }
+    return out;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
+//!if ITERATIONS
+        if (gid.x < ps_frame.size.x && gid.y < ps_frame.size.y) {
+            textureStore(out_iterations, vec2i(gid.xy), vec4f(0.0));
+        }
+//!endif
+        return;
+    }
+    let texel = px.texel;
+    let p = px.position.xyz;
+    let n = px.normal.xyz;
+    let own_id = ps_load_id(texel);
+    let basis = ps_onb(n);
+    let r = ps_frame.radius;
+    let near = ps_frame.near;
+    let fsize = vec2f(ps_frame.size);
+
+    // The segment of each direction exactly as the linear march builds it.
+    let o = p + n * ps_origin_offset(p);
+    let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
+    let s0 = ps_clip_to_pixel(clip_o, fsize);
+
+    let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
+    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let samples = max(ps_frame_counts.samples, 1u);
+    let cap = max(ps_frame_counts.steps, 1u);
+    let levels = ps_frame_counts.hiz_levels;
+    var occlusion = 0.0;
+    var iterations = 0u;
+    var cut = 0u;
+    for (var i = 0u; i < samples; i++) {
+        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        var reach = r;
+        var clip_e = ps_frame.view_proj * vec4f(o + w * r, 1.0);
+        if (clip_e.w < near) {
+            let f = (clip_o.w - near) / (clip_o.w - clip_e.w);
+            reach = r * clamp(f, 0.0, 1.0);
+            clip_e = ps_frame.view_proj * vec4f(o + w * reach, 1.0);
+        }
+        let se = ps_clip_to_pixel(clip_e, fsize);
+        let g = ps_clip_to_rect(s0, se, fsize);
+        // The clipped end as a point of the ray: screen parameter g of the full
+        // segment is ray fraction l = g wo / (g wo + (1 - g) we).
+        let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * clip_e.w);
+        let d = (se - s0) * g;
+        let inv_d = select(vec2f(0.0), 1.0 / d, d != vec2f(0.0));
+        let wb = mix(clip_o.w, clip_e.w, l);
+        let seg = PsSegment(o, w, s0, d, inv_d, clip_o.w, wb, reach * l, 1.0 / clip_o.w, 1.0 / wb);
+        if (!(seg.tb > 0.0)) {
+            continue;  // nothing of the segment is on screen in front of the eye
+        }
+        let res = ps_march_hiz(seg, own_id, r, cap, levels);
+        iterations += res.iterations;
+        if (res.t > 0.0) {
+            occlusion += ps_hit_weight(res.t, r);
+        }
+        cut += select(0u, 1u, res.cut);
+    }
+    let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
+    textureStore(out_ao, texel, vec4f(ao));
+    if (cut > 0u) {
+        atomicAdd(&ps_march_stats.cut_short, cut);
+    }
+    atomicAdd(&ps_march_stats.pixels, 1u);
+    atomicMax(&ps_march_stats.max_iterations, iterations);
+//!if ITERATIONS
+    textureStore(out_iterations, texel, vec4f(f32(iterations) / f32(samples)));
+//!endif
+}

@@ -1,0 +1,75 @@
+// Depth pyramid, level 0 (compute): per texel, the patch (plane and mask,
+// lib_patch.wgsl) in hiz_patch, and in the pyramid the bounds of the patch's
+// inverse view depth over the whole footprint (ps_patch_bounds): (near, far) =
+// (largest, smallest) 1/depth. The march reads the bounds at every level-0
+// step (one rg32float fetch) and the patch only where it tests a texel. Bounds are (near, far) 1/depth: an empty cell is (0, BIG), which every ray
+// skips; a patch a corner ray misses (grazing) gives (BIG, 0), which none does.
+// Inverse depth keeps the march's tests free of divisions: a ray's 1/depth is
+// affine along its screen segment, a plane's across the screen.
+//! include "lib_frame.wgsl"
+//! include "lib_camera.wgsl"
+//! include "lib_patch.wgsl"
+
+@group(0) @binding(20) var in_position: texture_2d<f32>;
+@group(0) @binding(21) var in_normal: texture_2d<f32>;
+@group(0) @binding(40) var out_hiz: texture_storage_2d<rg32float, write>;
+@group(0) @binding(41) var out_patch: texture_storage_2d<rgba32float, write>;
+
+// Offset of neighbour k: left, right, up, down (the order of the mask bits).
+fn neighbour_offset(k: u32) -> vec2i {
+    return select(select(select(vec2i(0, 1), vec2i(0, -1), k == 2u), vec2i(1, 0), k == 1u), vec2i(-1, 0), k == 0u);
+}
+
+// The patch mask of a covered texel: which neighbours continue its plane.
+fn patch_mask(texel: vec2i, n: vec3f, p: vec3f, zc: f32) -> u32 {
+    let size = ps_frame.size;
+    var mask = PS_PATCH;
+    for (var k = 0u; k < 4u; k++) {
+        let off = neighbour_offset(k);
+        let q = texel + off;
+        if (!ps_in_bounds(q, size)) {
+            continue;
+        }
+        let qpos = textureLoad(in_position, q, 0);
+        if (qpos.w == 0.0) {
+            continue;
+        }
+        let qnz = textureLoad(in_normal, q, 0);
+        // the shared edge's midpoint: integers and halves, exact in both texels
+        let m = vec2f(texel) + 0.5 + 0.5 * vec2f(off);
+        let za = ps_plane_depth(m, n, p);
+        let zb = ps_plane_depth(m, qnz.xyz, qpos.xyz);
+        if (ps_edge_continues(za, zc, zb, qnz.w)) {
+            mask |= 1u << k;
+        }
+    }
+    return mask;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    // The dispatch covers the padded level 0 (passes/hiz.py): texels beyond the
+    // image are empty cells.
+    let padded = textureDimensions(out_hiz);
+    if (gid.x >= padded.x || gid.y >= padded.y) {
+        return;
+    }
+    let texel = vec2i(gid.xy);
+    if (!ps_in_bounds(texel, ps_frame.size)) {
+        textureStore(out_hiz, texel, vec4f(0.0, PS_BIG, 0.0, 0.0));
+        return;
+    }
+    let pos = textureLoad(in_position, texel, 0);
+    if (pos.w == 0.0) {
+        textureStore(out_hiz, texel, vec4f(0.0, PS_BIG, 0.0, 0.0));
+        textureStore(out_patch, texel, vec4f(0.0));  // mask 0: no patch
+        return;
+    }
+    let nz = textureLoad(in_normal, texel, 0);
+    let mask = patch_mask(texel, nz.xyz, pos.xyz, nz.w);
+    let packed = ps_patch_pack(nz.xyz, dot(nz.xyz, pos.xyz), mask);
+    textureStore(out_patch, texel, packed);
+    // bounds of the plane as the march decodes it, so the two agree
+    let pt = ps_patch_unpack(packed);
+    textureStore(out_hiz, texel, vec4f(ps_patch_bounds(texel, pt.n, pt.d), 0.0, 0.0));
+}

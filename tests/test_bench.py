@@ -5,7 +5,9 @@ from __future__ import annotations
 import csv
 import json
 import math
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from wgpu_psrao import bench
@@ -42,14 +44,143 @@ def test_configs_cover_the_grid():
     assert min(full.triangle_counts) <= 1_000 and max(full.triangle_counts) >= 1_000_000
 
 
-def test_ssim_is_one_for_equal_images_and_lower_otherwise():
-    import numpy as np
+@pytest.mark.parametrize("grid", ["full", "quick", "tiny"])
+def test_march_is_a_grid_dimension(grid):
+    g = bench.GRIDS[grid]
+    assert set(g.marches) == set(bench.MARCHES)
+    cfgs = bench.configs(g)
+    for c in cfgs:
+        # the label names the march: psrao/* is the thesis' linear march, psrao-h/* the new one
+        if c.method != "psrao":
+            assert c.march == "linear" and c.march_column == "" and "/" not in c.label
+        elif c.march == "linear":
+            assert c.label.startswith("psrao/") and c.steps in g.steps
+        else:
+            assert c.label.startswith("psrao-h/") and c.steps in g.caps
+    hier = [c for c in cfgs if c.march == "hierarchical"]
+    assert {(c.samples, c.steps) for c in hier} == {(n, k) for n in g.samples for k in g.caps}
+    assert {c.label.split("/")[1] for c in hier} == set(g.hierarchical_storages)
+    # the triangle sweep times both marches of psrao
+    tri = {(c.label, c.march_column) for c in bench.triangle_methods(g)}
+    assert {("psrao/packed32", "linear"), ("psrao-h/packed32", "hierarchical")} <= tri
+    # the density sweep: both marches, every peer, one sample count
+    den = bench.density_configs(g)
+    assert {c.march for c in den if c.method == "psrao"} == set(bench.MARCHES)
+    assert {c.method for c in den} == set(g.methods)
+    assert {c.samples for c in den} == {g.density_samples}
+    # --marches linear drops the hierarchical runs everywhere
+    lin = replace(g, marches=("linear",))
+    assert not [c for c in bench.configs(lin) + bench.density_configs(lin) if c.march != "linear"]
+    assert len(bench.configs(lin)) == len(cfgs) - len(hier)
 
+
+def test_density_sweep_spans_100_to_100k_triangles_of_one_bowl():
+    counts = [bench.bowl_scene(n).triangle_count for n in bench.FULL.density_counts]
+    assert len(counts) >= 4 and counts == sorted(counts)
+    assert 80 <= counts[0] <= 150 and 80_000 <= counts[-1] <= 120_000
+    cams = set()
+    for n in (100, 3_000):
+        scene = bench.bowl_scene(n)
+        cams.add(scene.camera)
+        tri = scene.triangles()
+        # on the unit sphere's lower half
+        assert np.allclose(np.linalg.norm(tri, axis=-1), 1.0)
+        assert tri[..., 1].max() <= 1e-12
+        # wound so the geometric normal faces the centre (seen from inside)
+        nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        assert (np.einsum("ij,ij->i", nrm, -tri.mean(axis=1)) > 0).all()
+        # closed but for the rim: every edge shared by two triangles, the rim's by one
+        idx = scene.meshes[0].indices.astype(np.int64)
+        edges = np.sort(np.concatenate([idx[:, [0, 1]], idx[:, [1, 2]], idx[:, [2, 0]]]), axis=1)
+        _, uses = np.unique(edges, axis=0, return_counts=True)
+        rim = 4 * bench.scenes.bowl_rings(n)
+        assert set(uses.tolist()) == {1, 2} and (uses == 1).sum() == rim
+        # the eye is above the rim's plane, within its circle: no bowl point hides another
+        eye = np.asarray(scene.camera.eye)
+        assert eye[1] > 0 and math.hypot(eye[0], eye[2]) < 1
+        assert scene.settings["radius"] > 2.0  # longer than the bowl's diameter
+    assert len(cams) == 1  # same camera at every tessellation
+
+
+def _rows(ours: list[tuple[float, float]], peer: list[tuple[float, float]]):
+    mk = lambda m, t, e: {"method": m, "sum_pass_ms": t, "mae": e}  # noqa: E731
+    return [mk("psrao-h/float", t, e) for t, e in ours], [mk("gtao", t, e) for t, e in peer]
+
+
+def test_front_check_finds_the_budgets_where_psrao_is_above():
+    ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(2.0, 0.06), (4.0, 0.055), (9.0, 0.015)])
+    c = bench.front_check(ours, peer)
+    assert c["verdict"] == bench.report.EVERY_BUDGET and c["budgets"] == 4 and not c["above"]
+    # a peer run cheaper than all of ours: above at that budget
+    ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(1.0, 0.2), (4.0, 0.06)])
+    c = bench.front_check(ours, peer)
+    assert [a["budget_ms"] for a in c["above"]] == [1.0] and c["above"][0]["ours"] is None
+    # worse at equal time: above from 4 ms until psrao's 5 ms run
+    ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(2.0, 0.05), (4.0, 0.02)])
+    c = bench.front_check(ours, peer)
+    assert [a["budget_ms"] for a in c["above"]] == [4.0]
+    assert c["verdict"].startswith("above at 1 of 3 budgets")
+
+
+def test_density_and_thin_checks():
+    def row(method, tri, steps, mae, ms=1.0, scene="thin"):
+        return {
+            "method": method,
+            "triangles": tri,
+            "samples": 16,
+            "steps": steps,
+            "mae": mae,
+            "bias": mae,
+            "sum_pass_ms": ms,
+            "scene": scene,
+        }
+
+    rows = [
+        row("psrao-h/float", 100, 64, 0.02),
+        row("psrao-h/float", 100, 256, 0.03),
+        row("psrao-h/float", 1000, 64, 0.05),
+        row("psrao-h/float", 1000, 256, 0.025),
+        row("gtao", 100, 16, 0.01),
+        row("gtao", 1000, 16, 0.04),
+    ]
+    d = bench.report.density_check(rows)
+    assert (d["coarsest_triangles"], d["finest_triangles"]) == (100, 1000)
+    h = d["methods"]["psrao-h/float"]
+    assert h["coarsest"]["mae"] == 0.02 and h["finest"]["mae"] == 0.025  # best over the steps
+    assert h["within_0.01"] and h["configs"]["16x64"] == {"coarsest": 0.02, "finest": 0.05}
+    assert not d["methods"]["gtao"]["within_0.01"]
+    thin = [
+        row("psrao-h/packed32", 0, 4, 0.012, 10.0),
+        row("psrao-h/float", 0, 4, 0.004, 30.0),
+        row("gtao", 0, 4, 0.03, 5.0),
+        row("hbao", 0, 4, 0.02, 12.0),
+    ]
+    t = bench.report.thin_check(thin, 20.0)
+    assert t["psrao-h"]["mae"] == 0.012 and t["best_peer"]["method"] == "hbao"
+    assert not t["at_most_half"] and t["ratio"] == pytest.approx(0.6)
+    assert bench.report.thin_check(thin, 40.0)["at_most_half"]
+
+
+def test_ssim_is_one_for_equal_images_and_lower_otherwise():
     rng = np.random.default_rng(0)
     a = rng.uniform(size=(20, 30))
     m = np.ones_like(a, dtype=bool)
     assert bench.ssim_masked(a, a, m) == pytest.approx(1.0)
     assert bench.ssim_masked(a, np.clip(a + rng.normal(0, 0.2, a.shape), 0, 1), m) < 0.9
+
+
+def _num(r: dict) -> dict:
+    """A CSV row with its numbers parsed (empty cells stay "")."""
+    out = {}
+    for k, v in r.items():
+        try:
+            out[k] = int(v)
+        except ValueError:
+            try:
+                out[k] = float(v)
+            except ValueError:
+                out[k] = v
+    return out
 
 
 @pytest.mark.gpu
@@ -58,8 +189,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert main(["bench", "--grid", "tiny", "--out", str(out)]) == 0
     files = {p.name for p in out.iterdir()}
     expected = {"runs.csv", "triangles.csv", "error_vs_time.png", "ao_time_vs_triangles.png"}
+    expected |= {"density.csv", "error_vs_triangles.png", "readme.md"}
     assert expected | {"table.md", "summary.json"} <= files
-    for png in ("error_vs_time.png", "ao_time_vs_triangles.png"):
+    for png in ("error_vs_time.png", "ao_time_vs_triangles.png", "error_vs_triangles.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
     grid = bench.TINY
@@ -75,9 +207,31 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert abs(float(r["bias"])) <= float(r["mae"]) + 1e-9
         assert 0 < int(r["pixels"]) <= int(r["width"]) * int(r["height"])
         assert int(r["frames"]) >= 5
+        # the march column agrees with the label
+        want = {"psrao/": "linear", "psrao-h/": "hierarchical"}.get(
+            r["method"].split("/")[0] + "/" if "/" in r["method"] else "", ""
+        )
+        assert r["march"] == want, r
+    hier = [r for r in rows if r["march"] == "hierarchical"]
+    assert hier and {int(r["steps"]) for r in hier} == set(grid.caps)
 
     tri = list(csv.DictReader((out / "triangles.csv").read_text().splitlines()))
     assert {int(r["triangles"]) for r in tri} == {968, 4050}
+    assert set(bench.TRIANGLE_FIELDS) <= set(tri[0])
+    for n in (968, 4050):  # both marches' AO time at every triangle count
+        got = {(r["method"], r["march"]) for r in tri if int(r["triangles"]) == n}
+        assert {("psrao/packed32", "linear"), ("psrao-h/packed32", "hierarchical")} <= got
+        assert all(float(r["ao_ms"]) > 0 for r in tri)
+
+    den = [_num(r) for r in csv.DictReader((out / "density.csv").read_text().splitlines())]
+    assert list(den[0]) == bench.DENSITY_FIELDS
+    assert len(den) == len(grid.density_counts) * len(bench.density_configs(grid))
+    counts = sorted({r["triangles"] for r in den})
+    assert counts == [bench.bowl_scene(n).triangle_count for n in grid.density_counts]
+    assert {r["march"] for r in den} == {"linear", "hierarchical", ""}
+    for r in den:
+        assert math.isfinite(r["mae"]) and abs(r["bias"]) <= r["mae"] + 1e-9 and r["ms"] > 0
+        assert r["pixels"] > 0.3 * r["width"] * r["height"]  # the bowl fills the frame
 
     summary = json.loads((out / "summary.json").read_text())
     table = (out / "table.md").read_text()
@@ -100,12 +254,89 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
             assert (c is None) == (not ok)
             if c:
                 assert c["ms"] == pytest.approx(min(ok), rel=1e-4)
+
+    # the checks, recomputed from the CSV files (6-digit rounding of the CSV aside)
+    checks = summary["checks"]
+    runs = [_num(r) for r in rows if (int(r["width"]), int(r["height"])) == big]
+    for scene, group in [("thin", runs)] + [
+        (f"density {n}", [r for r in den if r["triangles"] == n]) for n in counts
+    ]:
+        if scene.startswith("density"):
+            group = [{**r, "sum_pass_ms": r["ms"]} for r in group]
+        for march, prefix in (("psrao-h", "psrao-h/"), ("psrao", "psrao/")):
+            ours = [r for r in group if r["method"].startswith(prefix)]
+            for peer in ("ssao", "hbao", "gtao", "alchemy", "rtao"):
+                want = bench.front_check(ours, [r for r in group if r["method"] == peer])
+                got = checks["pareto"][scene][march][peer]
+                assert got["budgets"] == want["budgets"]
+                assert [a["budget_ms"] for a in got["above"]] == pytest.approx(
+                    [a["budget_ms"] for a in want["above"]], rel=1e-4
+                )
+                assert got["verdict"].split(" (")[0] == want["verdict"].split(" (")[0]
+                assert got["verdict"] in table
+    d = checks["density"]
+    assert (d["coarsest_triangles"], d["finest_triangles"]) == (counts[0], counts[-1])
+    for method, c in d["methods"].items():
+        for end, n in (("coarsest", counts[0]), ("finest", counts[-1])):
+            best = min(r["mae"] for r in den if r["method"] == method and r["triangles"] == n)
+            assert c[end]["mae"] == pytest.approx(best, rel=1e-4)
+        assert c["within_0.01"] == (c["finest"]["mae"] - c["coarsest"]["mae"] <= 0.01)
+        assert f"| {method} | {c['coarsest']['mae']:.4f}" in table
+    t = checks["thin"]
+    assert t["budget_ms"] == summary["budget_ms"]
+    within = [r for r in runs if r["sum_pass_ms"] <= t["budget_ms"]]
+    ours = [r["mae"] for r in within if r["method"].startswith("psrao-h/")]
+    peers = [r["mae"] for r in within if not r["method"].startswith("psrao")]
+    assert (t["psrao-h"] is None) == (not ours) and (t["best_peer"] is None) == (not peers)
+    if ours and peers:
+        assert t["at_most_half"] == (min(ours) <= 0.5 * min(peers) + 1e-6)
+    ratio = checks["triangles"]["hierarchical_over_linear"]["psrao-h/packed32"]
+    assert set(map(int, ratio)) == {968, 4050} and all(x > 0 for x in ratio.values())
+
+    # readme.md: the README's section, generated from this run
+    readme = (out / "readme.md").read_text()
+    assert readme.startswith("## What accuracy costs in time")
+    assert "**In one sentence:** within" in readme
+    for png in ("error_vs_time", "ao_time_vs_triangles", "error_vs_triangles"):
+        assert f"docs/figures/bench_{png}.png" in readme
+    for march, prefix in (("linear", "psrao/"), ("hierarchical", "psrao-h/")):
+        line = next(
+            x
+            for x in readme.splitlines()
+            if x.startswith(f"| thin (pole before a wall) | {march} |")
+        )
+        ours = [r for r in runs if r["method"].startswith(prefix)]
+        best = bench.best_within(ours, summary["budget_ms"])
+        cell = line.rstrip(" |").rsplit("| ", 1)[1].strip("*")
+        assert cell == (f"{best['mae']:.4f}" if best else "-"), line
     assert "bench [" in capsys.readouterr().err  # the progress bar
+
+
+@pytest.mark.gpu
+def test_bowl_is_seen_whole_from_inside():
+    """Every occluder of the density scene is on screen and faces the eye."""
+    from wgpu_psrao.renderer import Renderer
+
+    for n in (100, 10_000):
+        scene = bench.bowl_scene(n)
+        s = scene.render_settings().replace(width=64, height=48, method="gtao")
+        r = Renderer(scene, s)
+        r.render(settings=s, outputs=("ao", "surface"))
+        mask, pos, nrm = r.surface()
+        assert mask.sum() > 0.4 * mask.size
+        assert not (mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+        to_eye = np.asarray(scene.camera.eye) - pos[mask]
+        assert (np.einsum("ij,ij->i", nrm[mask], to_eye) > 0).all()
 
 
 def test_bad_arguments_exit_2(tmp_path, capsys):
     assert main(["bench", "--scenes", "nope", "--out", str(tmp_path / "o")]) == 2
     assert main(["bench", "--methods", "ssao,xyz", "--out", str(tmp_path / "o")]) == 2
     assert main(["bench", "--budget-ms", "0", "--out", str(tmp_path / "o")]) == 2
+    assert main(["bench", "--marches", "linear,spiral", "--out", str(tmp_path / "o")]) == 2
+    assert main(["bench", "--marches", "", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "--scenes" in err and "--methods" in err
+    assert "--marches: unknown spiral (known: linear, hierarchical)" in err
+    assert "--marches: unknown (empty)" in err
+    assert "Traceback" not in err

@@ -1,0 +1,92 @@
+"""``psrao bench [--quick]``: what accuracy costs in time, for psrao and its peers.
+
+For every scene x resolution the bench renders a reference (Embree, the whole
+scene, wgpu_psrao.reference_cli.reference_for_renderer, at the exact surface of
+a triangle-id render), then sweeps methods x samples x steps x storage x
+psrao's march. Each configuration is rendered ``1 + FRAMES`` times with every
+pass forced to run (the first frame is the warm-up: pipeline creation, LLVM
+compilation); the time of each pass is the median over the timed frames of its
+submit + wait on the CPU clock (FrameResult.wall_ms), checked against the wall
+clock of the whole ``render()`` call. The error is that of the final AO
+(blurred when the scene blurs) against the reference over the pixels both
+cover. Two more sweeps: the AO time against the triangle count (a height
+field, 1k to 1M triangles) and the error against the tessellation (one
+hemisphere bowl seen from inside, about 100 to 100,000 triangles, each with
+its own reference).
+
+The rooms: grid.py (what is swept), scenes.py (the procedural scenes),
+runner.py (timing, the sweeps), report.py (fronts, tables, checks, plots,
+CSV), cli.py (the flags, the output files). Outputs: docs/bench.md.
+"""
+
+from __future__ import annotations
+
+from .cli import add_arguments, run, run_bench
+from .grid import (
+    ALL_METHODS,
+    FRAMES,
+    FULL,
+    GRIDS,
+    MARCH_PREFIX,
+    MARCHES,
+    PACKED_BITS,
+    QUICK,
+    REFERENCE_RAYS,
+    SCENES,
+    TINY,
+    Config,
+    Grid,
+    configs,
+    uses_steps,
+)
+from .report import (
+    CSV_FIELDS,
+    DENSITY_FIELDS,
+    THRESHOLDS,
+    TRIANGLE_FIELDS,
+    best_within,
+    cheapest,
+    front_check,
+    pareto,
+)
+from .runner import Report, density_configs, errors, ssim_masked, timed_frames, triangle_methods
+from .scenes import BUNNY, bowl_scene, scene_path, terrain_scene
+
+__all__ = [
+    "ALL_METHODS",
+    "BUNNY",
+    "CSV_FIELDS",
+    "DENSITY_FIELDS",
+    "FRAMES",
+    "FULL",
+    "GRIDS",
+    "MARCHES",
+    "MARCH_PREFIX",
+    "PACKED_BITS",
+    "QUICK",
+    "REFERENCE_RAYS",
+    "SCENES",
+    "THRESHOLDS",
+    "TINY",
+    "TRIANGLE_FIELDS",
+    "Config",
+    "Grid",
+    "Report",
+    "add_arguments",
+    "best_within",
+    "bowl_scene",
+    "cheapest",
+    "configs",
+    "density_configs",
+    "errors",
+    "front_check",
+    "pareto",
+    "run",
+    "run_bench",
+    "scene_path",
+    "ssim_masked",
+    "terrain_scene",
+    "timed_frames",
+    "triangle_methods",
+    "uses_steps",
+]

@@ -1,0 +1,208 @@
+"""``psrao bench`` flags, and the run that writes every output file."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from ..errors import InputError
+from . import report as rp
+from .grid import ALL_METHODS, GRIDS, MARCHES, SCENES, Grid, configs
+from .runner import (
+    Report,
+    density_configs,
+    run_density_sweep,
+    run_scene,
+    run_triangle_sweep,
+    triangle_methods,
+)
+from .scenes import BUNNY
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true", help="the small grid (< 3 min, 2 cores)")
+    parser.add_argument("--grid", choices=sorted(GRIDS), help="grid by name (overrides --quick)")
+    parser.add_argument(
+        "--out", default="bench-out", metavar="DIR", help="output folder [default bench-out]"
+    )
+    parser.add_argument(
+        "--scenes", metavar="A,B", help=f"subset of the scenes ({','.join(SCENES)})"
+    )
+    parser.add_argument("--methods", metavar="A,B", help=f"subset of {','.join(ALL_METHODS)}")
+    parser.add_argument(
+        "--marches", metavar="A,B", help=f"psrao's marches, subset of {','.join(MARCHES)}"
+    )
+    parser.add_argument(
+        "--budget-ms", type=float, default=None, help="time budget of the table [default: median]"
+    )
+    parser.add_argument(
+        "--no-triangle-sweep", action="store_true", help="skip the triangle-count sweep"
+    )
+    parser.add_argument(
+        "--no-density-sweep", action="store_true", help="skip the tessellation-density sweep"
+    )
+
+
+def _subset(raw: str | None, known: tuple[str, ...], flag: str) -> tuple[str, ...] | None:
+    if raw is None:
+        return None
+    items = tuple(x.strip() for x in raw.split(",") if x.strip())
+    bad = [x for x in items if x not in known]
+    if bad or not items:
+        raise InputError(
+            f"{flag}: unknown {', '.join(bad) or '(empty)'} (known: {', '.join(known)})"
+        )
+    return items
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..export import check_output_dir
+
+    name = args.grid or ("quick" if args.quick else "full")
+    grid = GRIDS[name]
+    scenes = _subset(args.scenes, SCENES, "--scenes")
+    methods = _subset(args.methods, ALL_METHODS, "--methods")
+    marches = _subset(args.marches, MARCHES, "--marches")
+    if scenes:
+        grid = replace(grid, scenes=scenes)
+    if methods:
+        grid = replace(grid, methods=methods)
+    if marches:
+        grid = replace(grid, marches=marches)
+    if args.no_triangle_sweep:
+        grid = replace(grid, triangle_counts=())
+    if args.no_density_sweep:
+        grid = replace(grid, density_counts=())
+    if args.budget_ms is not None and not args.budget_ms > 0:
+        raise InputError("--budget-ms: must be > 0")
+    out = check_output_dir(args.out, "--out")
+    return run_bench(grid, out, name, args.budget_ms)
+
+
+def _png(plot, report: Report, out: Path, name: str) -> bytes:
+    """Draw into a hidden file beside the outputs, return its bytes (written atomically later)."""
+    tmp = out / f".{name}"
+    plot(report, tmp)
+    try:
+        return tmp.read_bytes()
+    finally:
+        tmp.unlink()
+
+
+def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, stream=None) -> int:
+    from ..export import write_directory
+    from ..gpu import get_context
+    from ..progress import ProgressBar
+
+    stream = stream or sys.stdout
+
+    def log(text: str) -> None:
+        print(text, file=stream, flush=True)
+
+    t_start = time.perf_counter()
+    report = Report()
+    scenes = []
+    for s in grid.scenes:
+        if s == "bunny" and not BUNNY.exists():
+            msg = (
+                f"scene bunny skipped: {BUNNY} not installed (Debian package glmark2-data; "
+                "./dev.sh psrao bench installs it where apt is usable)"
+            )
+            report.notices.append(msg)
+            log(msg)
+            continue
+        scenes.append(s)
+    n_cfg = len(configs(grid)) * len(grid.resolutions) * len(scenes)
+    n_tri = len(grid.triangle_counts) * len(triangle_methods(grid))
+    n_den = len(grid.density_counts) * len(density_configs(grid))
+    total = n_cfg + n_tri + n_den
+    ctx = get_context()
+    log(
+        f"psrao bench ({name}): {total} configurations, {len(scenes)} scenes, "
+        f"{len(grid.resolutions)} resolutions, {len(grid.density_counts)} tessellations, "
+        f"{grid.frames} timed frames each, on {ctx.describe()}"
+    )
+    done = [0]
+    with ProgressBar(label="bench", force=True, stream=sys.stderr) as bar:
+        for s in scenes:
+            run_scene(s, grid, report, bar, done, total, log)
+        if grid.triangle_counts:
+            run_triangle_sweep(grid, report, bar, done, total, log)
+        if grid.density_counts:
+            run_density_sweep(grid, report, bar, done, total, log)
+
+    files: dict[str, bytes] = {}
+    summary: dict = {"resolution": None, "budget_ms": budget_ms, "cells": {}}
+    table = ""
+    if report.rows:
+        files["runs.csv"] = rp.csv_bytes(report.rows, rp.CSV_FIELDS)
+        table, summary = rp.make_table(report, budget_ms)
+        summary["headline"] = rp.headline(summary)
+        summary["timing_check"] = rp.timing_check(report.rows)
+    res = tuple(summary["resolution"] or ())
+    checks = {
+        "pareto": rp.pareto_checks(rp.scene_groups(report)),
+        "density": rp.density_check(report.density_rows),
+        "triangles": rp.triangle_check(report.triangle_rows),
+    }
+    if report.rows:
+        big = [r for r in report.rows if (r["width"], r["height"]) == res]
+        checks["thin"] = rp.thin_check(big, summary["budget_ms"])
+    summary["checks"] = checks
+    summary["device"] = ctx.summary()
+    summary["machine"] = {"cpus": _cpus(), "platform": platform.platform()}
+    summary["grid"] = name
+    summary["notices"] = report.notices
+    summary["seconds"] = time.perf_counter() - t_start
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if report.rows:
+        files["error_vs_time.png"] = _png(rp.plot_error_vs_time, report, out, "error_vs_time.png")
+    if report.triangle_rows:
+        files["triangles.csv"] = rp.csv_bytes(report.triangle_rows, rp.TRIANGLE_FIELDS)
+        files["ao_time_vs_triangles.png"] = _png(rp.plot_triangles, report, out, "tri.png")
+    if report.density_rows:
+        files["density.csv"] = rp.csv_bytes(report.density_rows, rp.DENSITY_FIELDS)
+        files["error_vs_triangles.png"] = _png(rp.plot_density, report, out, "density.png")
+    machine = f"{ctx.describe()}, {_cpus()} CPUs"
+    md = [
+        "# psrao bench: accuracy versus time",
+        "",
+        f"Grid `{name}`, device {machine}, {summary['seconds']:.0f} s. "
+        f"Reference: Embree, {grid.reference_rays} rays per pixel.",
+        "",
+    ]
+    if report.rows:
+        tc = summary["timing_check"]
+        md += [
+            summary["headline"],
+            "",
+            f"Timing check: frame wall clock minus the sum of the passes, median "
+            f"{tc['frame_minus_sum_ms_median']:.2f} ms, max {tc['frame_minus_sum_ms_max']:.2f} "
+            f"ms; sum / frame >= {tc['sum_over_frame_min']:.3f}.",
+            "",
+        ]
+    md += [*(f"Notice: {n}" for n in report.notices), "", table, *rp.checks_markdown(checks)]
+    files["table.md"] = "\n".join(md).encode()
+    if report.rows:
+        files["readme.md"] = rp.readme_section(report, summary, checks, name, machine).encode()
+    files["summary.json"] = json.dumps(summary, indent=2, default=str).encode()
+    write_directory(out, files)
+    if report.rows:
+        log(summary["headline"])
+    log(f"wrote {', '.join(files)} to {out} in {summary['seconds']:.0f} s")
+    return 0
+
+
+def _cpus() -> int:
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1

@@ -1,0 +1,161 @@
+"""What the bench sweeps: the grids (full, quick, tiny) and the configurations of one run."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+FRAMES = 5
+REFERENCE_RAYS = 1024
+
+#: bits per axis for the packed storage, by total bits per vertex
+PACKED_BITS = {8: (3, 3, 2), 16: (6, 5, 5), 32: (11, 11, 10)}
+
+ALL_METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
+SCENES = ("default", "thin", "open", "bunny")
+MARCHES = ("linear", "hierarchical")
+
+#: the method label's prefix per march (runs.csv ``method``): ``psrao/packed32`` stays the
+#: thesis' linear march, ``psrao-h/packed32`` is the hierarchical one
+MARCH_PREFIX = {"linear": "psrao", "hierarchical": "psrao-h"}
+
+
+@dataclass(frozen=True)
+class Grid:
+    scenes: tuple[str, ...]
+    resolutions: tuple[tuple[int, int], ...]
+    methods: tuple[str, ...]
+    samples: tuple[int, ...]
+    steps: tuple[int, ...]  # linear march steps, and the peers' steps
+    storages: tuple[str, ...]  # psrao storage keys: packed8/16/32, float, triangle-id
+    triangle_counts: tuple[int, ...]
+    marches: tuple[str, ...] = MARCHES  # psrao only
+    caps: tuple[int, ...] = (16, 64, 256)  # hierarchical: iteration caps (its ``steps``)
+    hierarchical_storages: tuple[str, ...] = ("packed32", "float", "triangle-id")
+    sweep_samples: int = 16
+    sweep_steps: int = 16
+    sweep_cap: int = 64  # the hierarchical march's cap in the triangle sweep
+    sweep_size: tuple[int, int] = (96, 72)
+    # the density sweep: one hemisphere bowl at several tessellations (target triangle counts)
+    density_counts: tuple[int, ...] = (100, 1_000, 3_000, 10_000, 30_000, 100_000)
+    density_size: tuple[int, int] = (160, 120)
+    density_samples: int = 16
+    density_steps: tuple[int, ...] = (16, 64)  # linear march and peers
+    density_caps: tuple[int, ...] = (64, 256)  # hierarchical march
+    density_storages: tuple[str, ...] = ("float", "packed32")
+    frames: int = FRAMES
+    reference_rays: int = REFERENCE_RAYS
+
+
+FULL = Grid(
+    scenes=SCENES,
+    resolutions=((96, 72), (192, 144)),
+    methods=ALL_METHODS,
+    samples=(1, 4, 16, 64),
+    steps=(1, 4, 16, 32),
+    storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
+    triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),
+)
+QUICK = Grid(
+    scenes=SCENES,
+    resolutions=((48, 36), (80, 60)),
+    methods=ALL_METHODS,
+    samples=(4, 16),
+    steps=(4, 16),
+    storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
+    triangle_counts=(1_000, 10_000, 100_000),
+    caps=(16, 64),
+    hierarchical_storages=("packed32", "float"),
+    sweep_size=(80, 60),
+    density_counts=(100, 1_000, 10_000, 100_000),
+    density_size=(80, 60),
+    density_steps=(16,),
+    density_caps=(64,),
+)
+TINY = Grid(
+    scenes=("thin",),
+    resolutions=((24, 18), (32, 24)),
+    methods=ALL_METHODS,
+    samples=(4,),
+    steps=(4,),
+    storages=("packed32", "triangle-id"),
+    triangle_counts=(1_000, 4_000),
+    caps=(8,),
+    hierarchical_storages=("packed32",),
+    sweep_samples=4,
+    sweep_steps=4,
+    sweep_cap=8,
+    sweep_size=(32, 24),
+    density_counts=(100, 2_000),
+    density_size=(32, 24),
+    density_samples=4,
+    density_steps=(4,),
+    density_caps=(8,),
+    density_storages=("packed32",),
+    frames=5,
+    reference_rays=64,
+)
+GRIDS = {"full": FULL, "quick": QUICK, "tiny": TINY}
+
+
+@dataclass
+class Config:
+    method: str
+    storage: str  # settings storage mode
+    bits: tuple[int, int, int]
+    samples: int
+    steps: int
+    march: str = "linear"  # psrao's march; the peers do not march
+
+    @property
+    def label(self) -> str:
+        if self.method != "psrao":
+            return self.method
+        prefix = MARCH_PREFIX[self.march]
+        if self.storage == "packed":
+            return f"{prefix}/packed{sum(self.bits)}"
+        return f"{prefix}/{self.storage}"
+
+    @property
+    def march_column(self) -> str:
+        """runs.csv ``march``: psrao's march, empty for the peers."""
+        return self.march if self.method == "psrao" else ""
+
+
+def uses_steps(method: str) -> bool:
+    from ..passes import AO_PASSES
+
+    return getattr(AO_PASSES[method], "uses_steps", True)
+
+
+def storage_of(key: str) -> tuple[str, tuple[int, int, int]]:
+    """A storage key (packed8/16/32, float, triangle-id) as settings (storage, bits)."""
+    if key.startswith("packed"):
+        return "packed", PACKED_BITS[int(key.removeprefix("packed"))]
+    return key, (11, 11, 10)
+
+
+def configs(grid: Grid) -> list[Config]:
+    """Every configuration of one scene and resolution (steps only where a method reads them).
+
+    psrao runs once per march of ``grid.marches``: linear over ``grid.storages`` x
+    ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``.
+    """
+    out = []
+    for method in grid.methods:
+        if method == "psrao":
+            plans = []
+            if "linear" in grid.marches:
+                plans.append(("linear", grid.storages, grid.steps))
+            if "hierarchical" in grid.marches:
+                plans.append(("hierarchical", grid.hierarchical_storages, grid.caps))
+        else:
+            # exact G-buffer at the cheapest storage
+            steps = grid.steps if uses_steps(method) else (grid.steps[0],)
+            plans = [("linear", ("triangle-id",), steps)]
+        for march, storages, steps in plans:
+            for key in storages:
+                storage, bits = storage_of(key)
+                for samples in grid.samples:
+                    for st in steps:
+                        out.append(Config(method, storage, bits, samples, st, march))
+    return out

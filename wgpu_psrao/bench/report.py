@@ -1,0 +1,704 @@
+"""What the rows say: Pareto fronts, the tables, the headline, the target checks, the
+README section, the plots and the CSV files. Reads the rows of runner.Report only."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .grid import MARCH_PREFIX
+
+THRESHOLDS = (0.05, 0.02)
+
+CSV_FIELDS = [
+    "scene",
+    "triangles",
+    "width",
+    "height",
+    "method",
+    "storage",
+    "bits",
+    "march",
+    "samples",
+    "steps",
+    "frames",
+    "triangle_ms",
+    "surface_ms",
+    "ao_ms",
+    "blur_ms",
+    "sum_pass_ms",
+    "frame_ms",
+    "timing_gap_ms",
+    "timestamp_ao_ms",
+    "pixels",
+    "mae",
+    "rmse",
+    "bias",
+    "p95",
+    "ssim",
+    "mae_unblurred",
+    "reference_rays",
+    "reference_noise_mae",
+]
+
+TRIANGLE_FIELDS = [
+    "triangles",
+    "method",
+    "width",
+    "height",
+    "samples",
+    "steps",
+    "triangle_ms",
+    "ao_ms",
+    "frame_ms",
+    "bvh_build_s",
+    "march",
+]
+
+DENSITY_FIELDS = [
+    "tessellation",
+    "triangles",
+    "method",
+    "march",
+    "storage",
+    "samples",
+    "steps",
+    "ms",
+    "mae",
+    "bias",
+    "rmse",
+    "p95",
+    "mae_unblurred",
+    "ao_ms",
+    "width",
+    "height",
+    "pixels",
+    "reference_rays",
+    "reference_noise_mae",
+]
+
+PEER_NAMES = {"ssao": "SSAO", "hbao": "HBAO", "gtao": "GTAO", "alchemy": "Alchemy", "rtao": "RTAO"}
+OURS = "psrao"  # every label of psrao starts with it, in either march
+HIER = MARCH_PREFIX["hierarchical"] + "/"
+LINEAR = MARCH_PREFIX["linear"] + "/"
+EVERY_BUDGET = "at or below at every budget"
+MARCH_NAMES = {LINEAR: "linear", HIER: "hierarchical"}
+
+
+def is_ours(method: str) -> bool:
+    return method.startswith(OURS)
+
+
+def family(rows: list[dict], prefix: str) -> list[dict]:
+    """The rows of every storage of one march (``psrao/`` or ``psrao-h/``)."""
+    return [r for r in rows if r["method"].startswith(prefix)]
+
+
+# ---------------------------------------------------------------------- selection
+def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Lower-left front of (time, error) points, by increasing time."""
+    front, best = [], math.inf
+    for t, e in sorted(points):
+        if e < best:
+            front.append((t, e))
+            best = e
+    return front
+
+
+def cheapest(rows: list[dict], threshold: float) -> dict | None:
+    ok = [r for r in rows if r["mae"] <= threshold]
+    return min(ok, key=lambda r: r["sum_pass_ms"]) if ok else None
+
+
+def best_within(rows: list[dict], budget_ms: float) -> dict | None:
+    ok = [r for r in rows if r["sum_pass_ms"] <= budget_ms]
+    return min(ok, key=lambda r: r["mae"]) if ok else None
+
+
+def describe(r: dict) -> str:
+    steps = f"x{r['steps']}" if r["steps"] != "" else ""
+    return f"{r['samples']}{steps}"
+
+
+def describe_ours(r: dict) -> str:
+    """``float, 1x16``: psrao's storage (from the label) and its configuration."""
+    return f"{r['method'].split('/', 1)[1]}, {describe(r)}"
+
+
+def budget_for(rows: list[dict]) -> float:
+    """The time budget of the table: the median frame time over all runs (rounded)."""
+    t = sorted(r["sum_pass_ms"] for r in rows)
+    b = t[len(t) // 2]
+    return float(f"{b:.2g}")
+
+
+def largest_resolution(rows: list[dict]) -> tuple[int, int]:
+    return max({(r["width"], r["height"]) for r in rows}, key=lambda x: x[0] * x[1])
+
+
+# ---------------------------------------------------------------------- the table
+def make_table(report, budget_ms: float | None) -> tuple[str, dict]:
+    rows = report.rows
+    res = largest_resolution(rows)
+    rows = [r for r in rows if (r["width"], r["height"]) == res]
+    budget = budget_ms if budget_ms is not None else budget_for(rows)
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    lines = [
+        f"Resolution {res[0]}x{res[1]}; time = sum of the passes (median of "
+        f"{rows[0]['frames']} frames after a warm-up); configuration = samples x steps "
+        f"(for {HIER}*: x the iteration cap). '-': no configuration of the sweep reaches it.",
+        "",
+    ]
+    summary: dict = {"resolution": list(res), "budget_ms": budget, "cells": {}}
+    for scene in scenes:
+        lines += [
+            f"### {scene}",
+            "",
+            f"| method | MAE <= {THRESHOLDS[0]}: ms (config) | MAE <= {THRESHOLDS[1]}: ms (config) "
+            f"| best MAE within {budget:g} ms (config) |",
+            "|---|---|---|---|",
+        ]
+        for method in methods:
+            sel = [r for r in rows if r["scene"] == scene and r["method"] == method]
+            if not sel:
+                continue
+            cells = []
+            cell_data = {}
+            for th in THRESHOLDS:
+                c = cheapest(sel, th)
+                cells.append(f"{c['sum_pass_ms']:.1f} ({describe(c)})" if c else "-")
+                cell_data[f"cheapest_{th}"] = (
+                    {"ms": c["sum_pass_ms"], "mae": c["mae"], "config": describe(c)} if c else None
+                )
+            b = best_within(sel, budget)
+            cells.append(f"{b['mae']:.4f} ({describe(b)})" if b else "-")
+            cell_data["best_within_budget"] = (
+                {"ms": b["sum_pass_ms"], "mae": b["mae"], "config": describe(b)} if b else None
+            )
+            summary["cells"].setdefault(scene, {})[method] = cell_data
+            lines.append(f"| {method} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines), summary
+
+
+def headline(summary: dict) -> str:
+    """One sentence: what accuracy costs for psrao against the best peer."""
+    th = THRESHOLDS[0]
+    key = f"cheapest_{th}"
+    parts = []
+    for scene, methods in summary["cells"].items():
+        ours = {m: c[key] for m, c in methods.items() if is_ours(m) and c[key]}
+        peers = {m: c[key] for m, c in methods.items() if not is_ours(m) and c[key]}
+        o = min(ours.items(), key=lambda kv: kv[1]["ms"]) if ours else None
+        p = min(peers.items(), key=lambda kv: kv[1]["ms"]) if peers else None
+        o_txt = f"{o[0]} {o[1]['ms']:.1f} ms" if o else "psrao never"
+        p_txt = f"{p[0]} {p[1]['ms']:.1f} ms" if p else "no peer"
+        parts.append(f"{scene}: {o_txt} vs {p_txt}")
+    return f"Time to reach MAE <= {th} ({'; '.join(parts)})."
+
+
+# ---------------------------------------------------------------------- target checks
+def front_check(ours: list[dict], peer: list[dict]) -> dict:
+    """At every time budget t at which either side has a run: the best MAE of ``ours``
+    within t against the best of ``peer`` within t. Where the peer has a run within t
+    and ours has none, ours is not at or below."""
+    budgets = sorted({r["sum_pass_ms"] for r in ours + peer})
+    above = []
+    for t in budgets:
+        o, p = best_within(ours, t), best_within(peer, t)
+        if p is None:
+            continue
+        if o is None or o["mae"] > p["mae"]:
+            above.append({"budget_ms": t, "ours": o["mae"] if o else None, "peer": p["mae"]})
+    if not above:
+        verdict = EVERY_BUDGET
+    else:
+        shown = ", ".join(f"{a['budget_ms']:.1f}" for a in above[:8])
+        more = f" and {len(above) - 8} more" if len(above) > 8 else ""
+        verdict = f"above at {len(above)} of {len(budgets)} budgets ({shown}{more} ms)"
+    return {"verdict": verdict, "budgets": len(budgets), "above": above}
+
+
+def pareto_checks(groups: dict[str, list[dict]]) -> dict:
+    """Per scene: each march of psrao (all its storages) against each peer, front_check."""
+    out = {}
+    for scene, rows in groups.items():
+        peers = list(dict.fromkeys(r["method"] for r in rows if not is_ours(r["method"])))
+        res = {}
+        for prefix in (HIER, LINEAR):
+            ours = family(rows, prefix)
+            if ours:
+                res[prefix.rstrip("/")] = {
+                    p: front_check(ours, [r for r in rows if r["method"] == p]) for p in peers
+                }
+        out[scene] = res
+    return out
+
+
+def scene_groups(report) -> dict[str, list[dict]]:
+    """runs.csv per scene at the table's resolution, and the density sweep per tessellation."""
+    groups: dict[str, list[dict]] = {}
+    if report.rows:
+        res = largest_resolution(report.rows)
+        for r in report.rows:
+            if (r["width"], r["height"]) == res:
+                groups.setdefault(r["scene"], []).append(r)
+    for r in report.density_rows:
+        groups.setdefault(f"density {r['triangles']}", []).append(r)
+    return groups
+
+
+def density_check(rows: list[dict]) -> dict:
+    """Each method's best MAE (over its steps) at the coarsest and the finest tessellation,
+    and per configuration."""
+    if not rows:
+        return {}
+    lo, hi = min(r["triangles"] for r in rows), max(r["triangles"] for r in rows)
+    out: dict = {"coarsest_triangles": lo, "finest_triangles": hi, "methods": {}}
+    for method in dict.fromkeys(r["method"] for r in rows):
+        sel = [r for r in rows if r["method"] == method]
+        a = min((r for r in sel if r["triangles"] == lo), key=lambda r: r["mae"])
+        b = min((r for r in sel if r["triangles"] == hi), key=lambda r: r["mae"])
+        per = {}
+        for cfg in dict.fromkeys(describe(r) for r in sel):
+            x = [r for r in sel if describe(r) == cfg and r["triangles"] == lo]
+            y = [r for r in sel if describe(r) == cfg and r["triangles"] == hi]
+            if x and y:
+                per[cfg] = {"coarsest": x[0]["mae"], "finest": y[0]["mae"]}
+        out["methods"][method] = {
+            "coarsest": {"mae": a["mae"], "bias": a["bias"], "config": describe(a)},
+            "finest": {"mae": b["mae"], "bias": b["bias"], "config": describe(b)},
+            "change": b["mae"] - a["mae"],
+            "within_0.01": b["mae"] - a["mae"] <= 0.01,
+            "configs": per,
+        }
+    return out
+
+
+def thin_check(rows: list[dict], budget: float) -> dict | None:
+    """On ``thin``: psrao-h's best MAE within the budget against 0.5 x the best peer's."""
+    sel = [r for r in rows if r["scene"] == "thin"]
+    if not sel:
+        return None
+    ours = best_within(family(sel, HIER), budget)
+    peer = best_within([r for r in sel if not is_ours(r["method"])], budget)
+    ok = ours is not None and peer is not None and ours["mae"] <= 0.5 * peer["mae"]
+    return {
+        "budget_ms": budget,
+        "psrao-h": {"mae": ours["mae"], "method": ours["method"], "config": describe(ours)}
+        if ours
+        else None,
+        "best_peer": {"mae": peer["mae"], "method": peer["method"], "config": describe(peer)}
+        if peer
+        else None,
+        "ratio": ours["mae"] / peer["mae"] if ours and peer and peer["mae"] > 0 else None,
+        "at_most_half": ok,
+    }
+
+
+def triangle_check(rows: list[dict]) -> dict:
+    """The triangle sweep: each method's AO time per triangle count, and the hierarchical
+    march's over the linear one's for the same storage."""
+    out: dict = {"ao_ms": {}, "hierarchical_over_linear": {}}
+    for r in rows:
+        out["ao_ms"].setdefault(r["method"], {})[r["triangles"]] = r["ao_ms"]
+    for method, by_count in out["ao_ms"].items():
+        if method.startswith(HIER):
+            lin = out["ao_ms"].get(LINEAR + method.split("/", 1)[1], {})
+            out["hierarchical_over_linear"][method] = {
+                n: ms / lin[n] for n, ms in by_count.items() if lin.get(n)
+            }
+    return out
+
+
+def checks_markdown(checks: dict) -> list[str]:
+    lines = ["## Checks against the targets of issue 10", ""]
+    pc = checks.get("pareto", {})
+    if pc:
+        lines += [
+            "Pareto check: at each time budget at which either has a run, the best MAE of "
+            "each psrao march (all its storages) within it against each peer's within it.",
+            "",
+            "| scene | march | peer | verdict |",
+            "|---|---|---|---|",
+        ]
+        for scene, marches in pc.items():
+            for march, peers in marches.items():
+                for peer, c in peers.items():
+                    lines.append(f"| {scene} | {march} | {peer} | {c['verdict']} |")
+        lines.append("")
+    d = checks.get("density")
+    if d:
+        lines += [
+            f"Density sweep: best MAE (over the steps) at the coarsest "
+            f"({d['coarsest_triangles']:,} triangles) and the finest "
+            f"({d['finest_triangles']:,}) tessellation.",
+            "",
+            "| method | coarsest | finest | change | within 0.01 |",
+            "|---|---|---|---|---|",
+        ]
+        for m, c in d["methods"].items():
+            lines.append(
+                f"| {m} | {c['coarsest']['mae']:.4f} ({c['coarsest']['config']}) | "
+                f"{c['finest']['mae']:.4f} ({c['finest']['config']}) | {c['change']:+.4f} | "
+                f"{'yes' if c['within_0.01'] else 'no'} |"
+            )
+        lines.append("")
+    t = checks.get("thin")
+    if t:
+        o, p = t["psrao-h"], t["best_peer"]
+        o_txt = f"{o['mae']:.4f} ({o['method']}, {o['config']})" if o else "no run"
+        p_txt = f"{p['mae']:.4f} ({p['method']}, {p['config']})" if p else "no run"
+        lines += [
+            f"thin, within {t['budget_ms']:g} ms: psrao-h {o_txt} against the best peer "
+            f"{p_txt}: {'at most' if t['at_most_half'] else 'more than'} 0.5x.",
+            "",
+        ]
+    tri = checks.get("triangles", {}).get("hierarchical_over_linear", {})
+    for m, by_count in tri.items():
+        ratios = ", ".join(f"{n:,}: {x:.2f}" for n, x in sorted(by_count.items()))
+        lines += [f"Triangle sweep, AO time of {m} over the linear march's: {ratios}.", ""]
+    return lines
+
+
+# ---------------------------------------------------------------------- README section
+def _peer(method: str) -> str:
+    return PEER_NAMES.get(method, method)
+
+
+def _scene_name(scene: str, rows: list[dict]) -> str:
+    if scene == "thin":
+        return "thin (pole before a wall)"
+    if scene == "bunny":
+        return f"bunny ({rows[0]['triangles']:,} triangles)"
+    return scene
+
+
+def readme_section(report, summary: dict, checks: dict, grid_name: str, machine: str) -> str:
+    """The README's "What accuracy costs in time" section, generated from this run."""
+    res = tuple(summary["resolution"])
+    budget = summary["budget_ms"]
+    rows = [r for r in report.rows if (r["width"], r["height"]) == res]
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    storages = sorted({r["method"].split("/", 1)[1] for r in rows if is_ours(r["method"])})
+    marches = [MARCH_NAMES[p] for p in (LINEAR, HIER) if family(rows, p)]
+    text = [
+        "## What accuracy costs in time",
+        "",
+        f"`psrao bench` sweeps methods (psrao with the {' and the '.join(marches)} march "
+        f"in {len(storages)} storage variants, SSAO, HBAO, GTAO, Alchemy AO and a BVH ray "
+        f"tracer on the GPU, all in this renderer over the same first pass) x samples x steps "
+        f"x {len({(r['width'], r['height']) for r in report.rows})} resolutions x "
+        f"{len(scenes)} scenes, plus a density sweep (one hemisphere bowl at "
+        f"{len({r['triangles'] for r in report.density_rows})} tessellations), and measures "
+        f"each against an Embree ground truth (`psrao reference`, "
+        f"{rows[0]['reference_rays'] if rows else '?'} rays per pixel). Grid `{grid_name}`: "
+        f"{summary['seconds']:.0f} s on {machine} ([docs/bench.md](docs/bench.md), data in "
+        f"`docs/figures/bench_*`).",
+        "",
+        f"**In one sentence:** {accuracy_sentence(rows, scenes, budget, res)}",
+        "",
+        "![error versus time](docs/figures/bench_error_vs_time.png)",
+        "",
+    ]
+    if report.triangle_rows:
+        text += [
+            triangle_sentence(report.triangle_rows),
+            "",
+            "![AO pass time versus triangles](docs/figures/bench_ao_time_vs_triangles.png)",
+            "",
+        ]
+    if report.density_rows:
+        text += [
+            density_sentence(report.density_rows, checks.get("density", {})),
+            "",
+            "![error versus triangles](docs/figures/bench_error_vs_triangles.png)",
+            "",
+        ]
+    text += [
+        f"| scene ({res[0]}x{res[1]}) | march | psrao: MAE <= {THRESHOLDS[0]} | "
+        f"psrao: MAE <= {THRESHOLDS[1]} | best peer within {budget:g} ms | "
+        f"psrao within {budget:g} ms |",
+        "|---|---|---|---|---|---|",
+    ]
+    for scene in scenes:
+        sel = [r for r in rows if r["scene"] == scene]
+        peers = [r for r in sel if not is_ours(r["method"])]
+        bp = best_within(peers, budget)
+        for prefix in (LINEAR, HIER):
+            ours = family(sel, prefix)
+            if not ours:
+                continue
+            cells = []
+            for th in THRESHOLDS:
+                c = cheapest(ours, th)
+                cells.append(f"{c['sum_pass_ms']:.1f} ms ({describe_ours(c)})" if c else "-")
+            bo = best_within(ours, budget)
+            cells.append(f"{_peer(bp['method'])} {bp['mae']:.4f}" if bp else "-")
+            if bo is None:
+                cells.append("-")
+            elif bp is None or bo["mae"] <= bp["mae"]:
+                cells.append(f"**{bo['mae']:.4f}**")
+            else:
+                cells.append(f"{bo['mae']:.4f}")
+            text.append(
+                f"| {_scene_name(scene, sel)} | {MARCH_NAMES[prefix]} | " + " | ".join(cells) + " |"
+            )
+    text += ["", "The full table, for every method, is in [docs/bench.md](docs/bench.md).", ""]
+    return "\n".join(text)
+
+
+def _join(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def accuracy_sentence(rows: list[dict], scenes: list[str], budget: float, res) -> str:
+    """Where psrao is at least as accurate as the best peer within the budget, where not,
+    and who reaches MAE <= 0.02 first."""
+    better, worse, first_ours, first_peer, nobody = [], [], [], [], []
+    for scene in scenes:
+        sel = [r for r in rows if r["scene"] == scene]
+        ours = [r for r in sel if is_ours(r["method"])]
+        peers = [r for r in sel if not is_ours(r["method"])]
+        o, p = best_within(ours, budget), best_within(peers, budget)
+        if o and p:
+            txt = f"{scene} ({o['method']} {o['mae']:.4f} vs {_peer(p['method'])} {p['mae']:.4f})"
+            (better if o["mae"] <= p["mae"] else worse).append(txt)
+        co, cp = cheapest(ours, THRESHOLDS[1]), cheapest(peers, THRESHOLDS[1])
+        if co and (cp is None or co["sum_pass_ms"] <= cp["sum_pass_ms"]):
+            vs = f"{_peer(cp['method'])} {cp['sum_pass_ms']:.1f} ms" if cp else "no peer at all"
+            first_ours.append(f"{scene} ({co['method']} {co['sum_pass_ms']:.1f} ms vs {vs})")
+        elif cp:
+            vs = f"psrao {co['sum_pass_ms']:.1f} ms" if co else "psrao never"
+            first_peer.append(f"{scene} ({_peer(cp['method'])} {cp['sum_pass_ms']:.1f} ms vs {vs})")
+        else:
+            nobody.append(scene)
+    parts = []
+    if better:
+        parts.append(f"psrao is at least as accurate as the best peer on {_join(better)}")
+    if worse:
+        parts.append(f"{'and ' if better else 'psrao is '}less accurate on {_join(worse)}")
+    head = f"within {budget:g} ms per frame at {res[0]}x{res[1]}, " + ", ".join(parts)
+    tail = []
+    if first_ours:
+        tail.append(f"psrao reaches MAE <= {THRESHOLDS[1]} first on {_join(first_ours)}")
+    if first_peer:
+        it = "it" if first_ours else f"MAE <= {THRESHOLDS[1]}"
+        tail.append(f"a peer reaches {it} first on {_join(first_peer)}")
+    if nobody:
+        tail.append(f"nothing reaches MAE <= {THRESHOLDS[1]} on {_join(nobody)}")
+    return head + ("; " + "; ".join(tail) if tail else "") + "."
+
+
+def triangle_sentence(rows: list[dict]) -> str:
+    lo, hi = min(r["triangles"] for r in rows), max(r["triangles"] for r in rows)
+    r0 = rows[0]
+
+    def span(method: str, key: str = "ao_ms") -> tuple[float, float] | None:
+        a = [r[key] for r in rows if r["method"] == method and r["triangles"] == lo]
+        b = [r[key] for r in rows if r["method"] == method and r["triangles"] == hi]
+        return (a[0], b[0]) if a and b else None
+
+    parts = []
+    for label in (LINEAR + "packed32", HIER + "packed32"):
+        s = span(label)
+        if s:
+            st = next(r["steps"] for r in rows if r["method"] == label)
+            what = f"cap {st}" if label.startswith(HIER) else f"{st} steps"
+            name = MARCH_NAMES[label.split("/")[0] + "/"]
+            parts.append(
+                f"{name} ({what}) {s[0]:.1f} ms at {lo:,} triangles, {s[1]:.1f} ms at {hi:,}"
+            )
+    head = (
+        f"psrao's AO pass (packed, 32 bits; {r0['width']}x{r0['height']}, "
+        f"{r0['samples']} directions) takes, with the " + "; with the ".join(parts)
+        if parts
+        else f"At {r0['width']}x{r0['height']}, {r0['samples']} samples"
+    )
+    extra = []
+    for method, key, name in (
+        ("rtao", "ao_ms", "the GPU ray tracer"),
+        ("gtao", "triangle_ms", "the raster pass"),
+    ):
+        s = span(method, key)
+        if s:
+            extra.append(f"{name} from {s[0]:.1f} to {s[1]:.1f} ms")
+    return head + (f"; {_join(extra)}" if extra else "") + "."
+
+
+def density_sentence(rows: list[dict], d: dict) -> str:
+    r0 = rows[0]
+    parts = [
+        f"{m} {c['coarsest']['mae']:.4f} -> {c['finest']['mae']:.4f}"
+        for m, c in d.get("methods", {}).items()
+        if is_ours(m) or m == "gtao"
+    ]
+    return (
+        f"On a hemisphere bowl seen from inside (every occluder on screen; "
+        f"{r0['width']}x{r0['height']}, {r0['samples']} directions, best MAE over the steps), "
+        f"from {d['coarsest_triangles']:,} to {d['finest_triangles']:,} triangles the MAE goes: "
+        + "; ".join(parts)
+        + "."
+    )
+
+
+# ---------------------------------------------------------------------- plots
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _style(method: str) -> dict:
+    """Hierarchical psrao dashed, so the two marches of one storage read as a pair."""
+    return {"ls": "--"} if method.startswith(HIER) else {}
+
+
+def plot_error_vs_time(report, path: Path) -> None:
+    plt = _pyplot()
+    rows = report.rows
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    res_all = sorted({(r["width"], r["height"]) for r in rows}, key=lambda x: x[0] * x[1])
+    cmap = plt.get_cmap("tab20")
+    colors = {m: cmap(i % 20) for i, m in enumerate(methods)}
+    fig, axes = plt.subplots(
+        len(res_all), len(scenes), figsize=(4.2 * len(scenes), 3.6 * len(res_all)), squeeze=False
+    )
+    for i, res in enumerate(res_all):
+        for j, scene in enumerate(scenes):
+            ax = axes[i][j]
+            for m in methods:
+                sel = [
+                    r
+                    for r in rows
+                    if r["scene"] == scene and r["method"] == m and (r["width"], r["height"]) == res
+                ]
+                if not sel:
+                    continue
+                pts = [(r["sum_pass_ms"], r["mae"]) for r in sel]
+                ax.scatter(*zip(*pts, strict=True), s=9, color=colors[m], alpha=0.35)
+                front = pareto(pts)
+                ax.step(
+                    *zip(*front, strict=True),
+                    where="post",
+                    color=colors[m],
+                    label=m,
+                    lw=1.6,
+                    **_style(m),
+                )
+            for th in THRESHOLDS:
+                ax.axhline(th, color="grey", lw=0.6, ls=":")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_title(f"{scene}, {res[0]}x{res[1]}", fontsize=9)
+            ax.set_xlabel("frame time, sum of passes (ms)", fontsize=8)
+            ax.set_ylabel("MAE vs reference", fontsize=8)
+            ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=6, loc="upper right")
+    fig.suptitle(
+        "Error versus time (dots: every run; lines: each method's Pareto front; "
+        "dashed: psrao's hierarchical march)",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_triangles(report, path: Path) -> None:
+    plt = _pyplot()
+    rows = report.triangle_rows
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for m in methods:
+        sel = sorted((r["triangles"], r["ao_ms"]) for r in rows if r["method"] == m)
+        ax.plot(*zip(*sel, strict=True), marker="o", label=m, **_style(m))
+    sel = sorted({(r["triangles"], r["triangle_ms"]) for r in rows if r["method"] == "gtao"})
+    if sel:
+        ax.plot(*zip(*sel, strict=True), ls=":", color="grey", label="raster pass (triangle-id)")
+    r0 = rows[0]
+    caps = sorted({r["steps"] for r in rows if r["method"].startswith(HIER)})
+    cap_txt = f"; {HIER}*: cap {', '.join(map(str, caps))}" if caps else ""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("triangles")
+    ax.set_ylabel("AO pass time (ms)")
+    ax.set_title(
+        f"AO pass time vs triangle count ({r0['width']}x{r0['height']}, "
+        f"{r0['samples']} samples x {r0['steps']} steps{cap_txt})",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_density(report, path: Path) -> None:
+    """MAE versus the bowl's triangle count, one line per method and steps."""
+    plt = _pyplot()
+    rows = report.density_rows
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    cmap = plt.get_cmap("tab20")
+    fig, ax = plt.subplots(figsize=(6.8, 4.4))
+    for i, m in enumerate(methods):
+        steps = list(dict.fromkeys(r["steps"] for r in rows if r["method"] == m))
+        for k, st in enumerate(steps):
+            sel = sorted(
+                (r["triangles"], r["mae"]) for r in rows if r["method"] == m and r["steps"] == st
+            )
+            label = f"{m} x{st}" if st != "" else m
+            style = _style(m) or ({"ls": "-."} if k else {})
+            ax.plot(
+                *zip(*sel, strict=True),
+                marker="os^v"[k % 4],
+                ms=4,
+                color=cmap(i % 20),
+                label=label,
+                **style,
+            )
+    r0 = rows[0]
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("triangles of the hemisphere bowl")
+    ax.set_ylabel("MAE vs reference")
+    ax.set_title(
+        f"Error vs tessellation, bowl seen from inside ({r0['width']}x{r0['height']}, "
+        f"{r0['samples']} directions)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------- files
+def csv_bytes(rows: list[dict], fields: list[str]) -> bytes:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue().encode()
+
+
+def timing_check(rows: list[dict]) -> dict:
+    gaps = np.array([r["timing_gap_ms"] for r in rows])
+    ratio = np.array([r["sum_pass_ms"] / r["frame_ms"] for r in rows if r["frame_ms"] > 0])
+    return {
+        "method": "each pass submitted alone and waited for (submit + wait on the CPU clock)",
+        "frame_minus_sum_ms_median": float(np.median(gaps)),
+        "frame_minus_sum_ms_max": float(gaps.max()),
+        "sum_over_frame_min": float(ratio.min()),
+        "sum_over_frame_median": float(np.median(ratio)),
+    }

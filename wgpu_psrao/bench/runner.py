@@ -1,0 +1,276 @@
+"""Timing and the sweeps: the scenes x resolutions x configurations, the triangle-count
+sweep and the density sweep. Every row is measured here; report.py only reads rows."""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .grid import PACKED_BITS, Config, Grid, configs, storage_of, uses_steps
+from .scenes import bowl_rings, bowl_scene, scene_path, terrain_scene
+
+
+@dataclass
+class Report:
+    rows: list[dict] = field(default_factory=list)  # runs.csv
+    triangle_rows: list[dict] = field(default_factory=list)  # triangles.csv
+    density_rows: list[dict] = field(default_factory=list)  # density.csv
+    notices: list[str] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------- metrics
+def ssim_masked(a: np.ndarray, b: np.ndarray, mask: np.ndarray, sigma: float = 1.5) -> float:
+    """Mean SSIM (Wang, Bovik, Sheikh, Simoncelli 2004; Gaussian window, sigma 1.5,
+    data range 1) over the masked pixels; the images are 1 off the mask."""
+    from scipy.ndimage import gaussian_filter
+
+    x = np.where(mask, a, 1.0).astype(np.float64)
+    y = np.where(mask, b, 1.0).astype(np.float64)
+    c1, c2 = 0.01**2, 0.03**2
+
+    def g(z):
+        return gaussian_filter(z, sigma, mode="nearest", truncate=3.5)
+
+    mx, my = g(x), g(y)
+    vx = g(x * x) - mx * mx
+    vy = g(y * y) - my * my
+    cxy = g(x * y) - mx * my
+    s = ((2 * mx * my + c1) * (2 * cxy + c2)) / ((mx * mx + my * my + c1) * (vx + vy + c2))
+    return float(s[mask].mean()) if mask.any() else 1.0
+
+
+def errors(ao: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> dict:
+    e = (ao.astype(np.float64) - ref.astype(np.float64))[mask]
+    if e.size == 0:
+        return {"mae": 0.0, "rmse": 0.0, "bias": 0.0, "p95": 0.0, "ssim": 1.0}
+    return {
+        "mae": float(np.abs(e).mean()),
+        "rmse": float(np.sqrt((e * e).mean())),
+        "bias": float(e.mean()),
+        "p95": float(np.percentile(np.abs(e), 95)),
+        "ssim": ssim_masked(ao, ref, mask),
+    }
+
+
+# ---------------------------------------------------------------------- timing
+def timed_frames(renderer, settings, frames: int, outputs=("ao",)) -> dict:
+    """Warm-up + ``frames`` renders with every pass forced; medians per pass.
+
+    ``sum_pass_ms`` is the median over frames of the sum of the passes' submit +
+    wait times, ``frame_ms`` the median wall clock of the whole render() call
+    measured here, around it; their gap is the CPU work between submissions.
+    """
+    per_pass: dict[str, list[float]] = {}
+    sums, walls, stamps = [], [], []
+    for i in range(frames + 1):
+        renderer.invalidate()  # force every pass to run (see docs/bench.md)
+        t0 = time.perf_counter()
+        frame = renderer.render(settings=settings, outputs=outputs)
+        wall = (time.perf_counter() - t0) * 1e3
+        if i == 0:
+            continue
+        for name, ms in frame.wall_ms.items():
+            per_pass.setdefault(name, []).append(ms)
+        sums.append(sum(frame.wall_ms.values()))
+        walls.append(wall)
+        stamps.append(renderer.last_timestamps_ms.get("ao", float("nan")))
+    med = {name: statistics.median(v) for name, v in per_pass.items()}
+    return {
+        "passes": med,
+        "sum_pass_ms": statistics.median(sums),
+        "frame_ms": statistics.median(walls),
+        "timestamp_ao_ms": statistics.median(stamps) if stamps else float("nan"),
+    }
+
+
+def settings_of(base, cfg: Config, width: int, height: int):
+    return base.replace(
+        width=width,
+        height=height,
+        method=cfg.method,
+        storage=cfg.storage,
+        bits=cfg.bits,
+        samples=cfg.samples,
+        steps=cfg.steps,
+        march=cfg.march,
+    )
+
+
+def reference(renderer, base, width: int, height: int, rays: int):
+    """Embree reference at the exact surface of a triangle-id render, its mask and noise MAE."""
+    from ..reference_cli import reference_for_renderer
+
+    s_ref = base.replace(width=width, height=height, method="gtao", storage="triangle-id", seed=0)
+    renderer.render(settings=s_ref, outputs=("ao", "surface"))
+    ref, ref_mask = reference_for_renderer(renderer, s_ref, rays=rays, seed=1)
+    noise = float(ref.stderr[ref_mask].mean() * math.sqrt(2 / math.pi)) if ref_mask.any() else 0.0
+    return ref, ref_mask, noise
+
+
+def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict:
+    """One configuration: per-pass medians and the final AO's errors against the reference."""
+    t = timed_frames(renderer, settings, frames, outputs=("ao", "surface"))
+    mask, _, _ = renderer.surface()
+    m = mask & ref_mask
+    blurred = "blur_x" in t["passes"]
+    err = errors(renderer.ao(blurred=blurred), ref.ao, m)
+    raw = errors(renderer.ao(), ref.ao, m)["mae"] if blurred else err["mae"]
+    p = t["passes"]
+    return {
+        "method": cfg.label,
+        "storage": cfg.storage,
+        "bits": sum(cfg.bits) if cfg.storage == "packed" else "",
+        "march": cfg.march_column,
+        "samples": cfg.samples,
+        "steps": cfg.steps if uses_steps(cfg.method) else "",
+        "frames": frames,
+        "triangle_ms": p.get("triangle", 0.0),
+        "surface_ms": p.get("surface", 0.0),
+        "ao_ms": p.get("ao", 0.0),
+        "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0),
+        "sum_pass_ms": t["sum_pass_ms"],
+        "frame_ms": t["frame_ms"],
+        "timing_gap_ms": t["frame_ms"] - t["sum_pass_ms"],
+        "timestamp_ao_ms": t["timestamp_ao_ms"],
+        "pixels": int(m.sum()),
+        **err,
+        "mae_unblurred": raw,
+    }
+
+
+# ---------------------------------------------------------------------- the sweeps
+def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log) -> None:
+    from ..renderer import Renderer
+    from ..scene import load_scene
+
+    scene = load_scene(scene_path(name))
+    base = scene.render_settings()
+    renderer = None
+    for w, h in grid.resolutions:
+        t0 = time.perf_counter()
+        if renderer is None:
+            renderer = Renderer(scene, base.replace(width=w, height=h))
+        ref, ref_mask, ref_noise = reference(renderer, base, w, h, grid.reference_rays)
+        log(
+            f"{name} {w}x{h}: {scene.triangle_count} triangles, reference {grid.reference_rays} "
+            f"rays in {time.perf_counter() - t0:.1f} s (noise MAE ~{ref_noise:.4f})"
+        )
+        for cfg in configs(grid):
+            row = measure(renderer, settings_of(base, cfg, w, h), cfg, ref, ref_mask, grid.frames)
+            report.rows.append(
+                {
+                    "scene": name,
+                    "triangles": scene.triangle_count,
+                    "width": w,
+                    "height": h,
+                    **row,
+                    "reference_rays": grid.reference_rays,
+                    "reference_noise_mae": ref_noise,
+                }
+            )
+            done[0] += 1
+            bar(done[0], total)
+
+
+def triangle_methods(grid: Grid) -> list[Config]:
+    """The triangle sweep's methods: psrao packed32 and triangle-id in each march, the peers."""
+    out = []
+    if "psrao" in grid.methods:
+        for march in grid.marches:
+            steps = grid.sweep_cap if march == "hierarchical" else grid.sweep_steps
+            for storage, bits in (("packed", PACKED_BITS[32]), ("triangle-id", (11, 11, 10))):
+                out.append(Config("psrao", storage, bits, grid.sweep_samples, steps, march))
+    for m in grid.methods:
+        if m != "psrao":
+            out.append(Config(m, "triangle-id", (11, 11, 10), grid.sweep_samples, grid.sweep_steps))
+    return out
+
+
+def run_triangle_sweep(grid: Grid, report: Report, bar, done: list, total: int, log) -> None:
+    from ..renderer import Renderer
+    from ..settings import Settings
+
+    w, h = grid.sweep_size
+    for count in grid.triangle_counts:
+        scene = terrain_scene(count)
+        t0 = time.perf_counter()
+        renderer = None
+        for cfg in triangle_methods(grid):
+            s = settings_of(Settings(radius=0.3), cfg, w, h)
+            if renderer is None:
+                renderer = Renderer(scene, s)
+            t = timed_frames(renderer, s, grid.frames)
+            bvh = renderer.ao_passes["rtao"].build_seconds if cfg.method == "rtao" else ""
+            report.triangle_rows.append(
+                {
+                    "triangles": scene.triangle_count,
+                    "method": cfg.label,
+                    "width": w,
+                    "height": h,
+                    "samples": cfg.samples,
+                    "steps": cfg.steps,
+                    "triangle_ms": t["passes"].get("triangle", 0.0),
+                    "ao_ms": t["passes"].get("ao", 0.0),
+                    "frame_ms": t["frame_ms"],
+                    "bvh_build_s": bvh,
+                    "march": cfg.march_column,
+                }
+            )
+            done[0] += 1
+            bar(done[0], total)
+        log(f"triangles {scene.triangle_count}: {time.perf_counter() - t0:.1f} s")
+
+
+def density_configs(grid: Grid) -> list[Config]:
+    """The density sweep's configurations at ``grid.density_samples`` directions: psrao in
+    each march and ``grid.density_storages``, every peer of ``grid.methods``."""
+    out, n = [], grid.density_samples
+    for method in grid.methods:
+        if method == "psrao":
+            for march in grid.marches:
+                steps = grid.density_caps if march == "hierarchical" else grid.density_steps
+                for key in grid.density_storages:
+                    storage, bits = storage_of(key)
+                    out += [Config(method, storage, bits, n, st, march) for st in steps]
+        else:
+            steps = grid.density_steps if uses_steps(method) else grid.density_steps[:1]
+            out += [Config(method, "triangle-id", (11, 11, 10), n, st) for st in steps]
+    return out
+
+
+def run_density_sweep(grid: Grid, report: Report, bar, done: list, total: int, log) -> None:
+    """One hemisphere bowl at each of ``grid.density_counts`` tessellations, same camera,
+    each with its own Embree reference at ``grid.density_size``."""
+    from ..renderer import Renderer
+
+    w, h = grid.density_size
+    for count in grid.density_counts:
+        scene = bowl_scene(count)
+        base = scene.render_settings()
+        t0 = time.perf_counter()
+        renderer = Renderer(scene, base.replace(width=w, height=h))
+        ref, ref_mask, ref_noise = reference(renderer, base, w, h, grid.reference_rays)
+        for cfg in density_configs(grid):
+            row = measure(renderer, settings_of(base, cfg, w, h), cfg, ref, ref_mask, grid.frames)
+            report.density_rows.append(
+                {
+                    "tessellation": f"{bowl_rings(count)}x{4 * bowl_rings(count)}",
+                    "triangles": scene.triangle_count,
+                    "width": w,
+                    "height": h,
+                    **row,
+                    "ms": row["sum_pass_ms"],
+                    "reference_rays": grid.reference_rays,
+                    "reference_noise_mae": ref_noise,
+                }
+            )
+            done[0] += 1
+            bar(done[0], total)
+        log(
+            f"density {scene.triangle_count} triangles: reference noise MAE ~{ref_noise:.4f}, "
+            f"{time.perf_counter() - t0:.1f} s"
+        )

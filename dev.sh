@@ -4,7 +4,8 @@
 #   ./dev.sh test   [pytest args]          lint (ruff) and run the test suite
 #   ./dev.sh psrao  ARGS...                any psrao command inside the environment
 # It creates .venv (pip install -e .[dev]) and, when no Vulkan adapter is found,
-# installs Mesa's software Vulkan driver (lavapipe) with apt where that is possible.
+# installs Mesa's software Vulkan driver (lavapipe) with apt where that is possible;
+# for `psrao bench`, also glmark2-data (the bench's bunny mesh).
 set -euo pipefail
 cd "$(dirname "$0")"
 VENV=${PSRAO_VENV:-.venv}
@@ -81,6 +82,9 @@ case "$cmd" in
         ;;
     psrao)
         setup_python; setup_gpu
+        if [ "${1:-}" = bench ]; then  # the bench's bunny scene reads Debian's glmark2-data
+            apt_install glmark2-data || say "glmark2-data not installed: the bench skips the bunny"
+        fi
         exec "$VENV/bin/psrao" "$@"
         ;;
     *)

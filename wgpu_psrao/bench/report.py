@@ -393,9 +393,10 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         f"`psrao bench` sweeps methods (psrao with the {' and the '.join(marches)} march "
         f"in {len(storages)} storage variants, SSAO, HBAO, GTAO, Alchemy AO and a BVH ray "
         f"tracer on the GPU, all in this renderer over the same first pass) x samples x steps "
-        f"x {len({(r['width'], r['height']) for r in report.rows})} resolutions x "
-        f"{len(scenes)} scenes, plus a density sweep (one hemisphere bowl at "
-        f"{len({r['triangles'] for r in report.density_rows})} tessellations), and measures "
+        f"x {_n(len({(r['width'], r['height']) for r in report.rows}), 'resolution')} x "
+        f"{_n(len(scenes), 'scene')}, plus a density sweep (one hemisphere bowl at "
+        f"{_n(len({r['triangles'] for r in report.density_rows}), 'tessellation')}), "
+        "and measures "
         f"each against an Embree ground truth (`psrao reference`, "
         f"{rows[0]['reference_rays'] if rows else '?'} rays per pixel). Grid `{grid_name}`: "
         f"{summary['seconds']:.0f} s on {machine} ([docs/bench.md](docs/bench.md), data in "
@@ -453,6 +454,10 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
     return "\n".join(text)
 
 
+def _n(k: int, noun: str) -> str:
+    return f"{k} {noun}{'' if k == 1 else 's'}"
+
+
 def _join(items: list[str]) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
@@ -482,7 +487,8 @@ def accuracy_sentence(rows: list[dict], scenes: list[str], budget: float, res) -
     if better:
         parts.append(f"psrao is at least as accurate as the best peer on {_join(better)}")
     if worse:
-        parts.append(f"{'and ' if better else 'psrao is '}less accurate on {_join(worse)}")
+        who = "and " if better else "psrao is "
+        parts.append(f"{who}less accurate than the best peer on {_join(worse)}")
     head = f"within {budget:g} ms per frame at {res[0]}x{res[1]}, " + ", ".join(parts)
     tail = []
     if first_ours:
@@ -512,7 +518,7 @@ def triangle_sentence(rows: list[dict]) -> str:
             what = f"cap {st}" if label.startswith(HIER) else f"{st} steps"
             name = MARCH_NAMES[label.split("/")[0] + "/"]
             parts.append(
-                f"{name} ({what}) {s[0]:.1f} ms at {lo:,} triangles, {s[1]:.1f} ms at {hi:,}"
+                f"{name} march ({what}) {s[0]:.1f} ms at {lo:,} triangles, {s[1]:.1f} ms at {hi:,}"
             )
     head = (
         f"psrao's AO pass (packed, 32 bits; {r0['width']}x{r0['height']}, "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import replace
@@ -327,6 +328,20 @@ def test_bowl_is_seen_whole_from_inside():
         assert not (mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
         to_eye = np.asarray(scene.camera.eye) - pos[mask]
         assert (np.einsum("ij,ij->i", nrm[mask], to_eye) > 0).all()
+
+
+@pytest.mark.gpu
+def test_bunny_missing_is_a_notice_not_a_failure(tmp_path, monkeypatch):
+    monkeypatch.setattr(bench.cli, "BUNNY", tmp_path / "no-such-bunny.obj")
+    grid = replace(bench.TINY, scenes=("bunny",), triangle_counts=(), density_counts=())
+    out = tmp_path / "b"
+    assert bench.run_bench(grid, out, "tiny", stream=io.StringIO()) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert (
+        "scene bunny skipped" in summary["notices"][0] and "glmark2-data" in summary["notices"][0]
+    )
+    assert "Notice: scene bunny skipped" in (out / "table.md").read_text()
+    assert not (out / "runs.csv").exists()
 
 
 def test_bad_arguments_exit_2(tmp_path, capsys):

@@ -563,6 +563,14 @@ def _pyplot():
     return plt
 
 
+def _colors(plt, methods: list[str]) -> dict:
+    """One colour per method, shared by the two marches of one psrao storage."""
+    cmap = plt.get_cmap("tab10")
+    base = {m: m.replace(HIER, LINEAR) for m in methods}
+    index = {b: i for i, b in enumerate(dict.fromkeys(base.values()))}
+    return {m: cmap(index[base[m]] % 10) for m in methods}
+
+
 def _style(method: str) -> dict:
     """Hierarchical psrao dashed, so the two marches of one storage read as a pair."""
     return {"ls": "--"} if method.startswith(HIER) else {}
@@ -574,8 +582,7 @@ def plot_error_vs_time(report, path: Path) -> None:
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     methods = list(dict.fromkeys(r["method"] for r in rows))
     res_all = sorted({(r["width"], r["height"]) for r in rows}, key=lambda x: x[0] * x[1])
-    cmap = plt.get_cmap("tab20")
-    colors = {m: cmap(i % 20) for i, m in enumerate(methods)}
+    colors = _colors(plt, methods)
     fig, axes = plt.subplots(
         len(res_all), len(scenes), figsize=(4.2 * len(scenes), 3.6 * len(res_all)), squeeze=False
     )
@@ -624,10 +631,11 @@ def plot_triangles(report, path: Path) -> None:
     plt = _pyplot()
     rows = report.triangle_rows
     methods = list(dict.fromkeys(r["method"] for r in rows))
+    colors = _colors(plt, methods)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for m in methods:
         sel = sorted((r["triangles"], r["ao_ms"]) for r in rows if r["method"] == m)
-        ax.plot(*zip(*sel, strict=True), marker="o", label=m, **_style(m))
+        ax.plot(*zip(*sel, strict=True), marker="o", label=m, color=colors[m], **_style(m))
     sel = sorted({(r["triangles"], r["triangle_ms"]) for r in rows if r["method"] == "gtao"})
     if sel:
         ax.plot(*zip(*sel, strict=True), ls=":", color="grey", label="raster pass (triangle-id)")
@@ -654,21 +662,23 @@ def plot_density(report, path: Path) -> None:
     plt = _pyplot()
     rows = report.density_rows
     methods = list(dict.fromkeys(r["method"] for r in rows))
-    cmap = plt.get_cmap("tab20")
+    colors = _colors(plt, methods)
     fig, ax = plt.subplots(figsize=(6.8, 4.4))
-    for i, m in enumerate(methods):
+    for m in methods:
         steps = list(dict.fromkeys(r["steps"] for r in rows if r["method"] == m))
         for k, st in enumerate(steps):
             sel = sorted(
                 (r["triangles"], r["mae"]) for r in rows if r["method"] == m and r["steps"] == st
             )
             label = f"{m} x{st}" if st != "" else m
-            style = _style(m) or ({"ls": "-."} if k else {})
+            style = {"ls": ("-", "-.", ":")[k % 3]}
+            if m.startswith(HIER):
+                style = {"ls": ("--", (0, (6, 2, 1, 2)), ":")[k % 3]}
             ax.plot(
                 *zip(*sel, strict=True),
                 marker="os^v"[k % 4],
                 ms=4,
-                color=cmap(i % 20),
+                color=colors[m],
                 label=label,
                 **style,
             )

@@ -103,6 +103,21 @@ def test_density_sweep_spans_100_to_100k_triangles_of_one_bowl():
     assert len(cams) == 1  # same camera at every tessellation
 
 
+def test_settings_carry_the_march():
+    from wgpu_psrao.bench.runner import settings_of
+    from wgpu_psrao.settings import Settings
+
+    for cfg in bench.configs(bench.TINY) + bench.density_configs(bench.TINY):
+        s = settings_of(Settings(), cfg, 32, 24)
+        assert (s.method, s.march, s.steps, s.samples) == (
+            cfg.method,
+            cfg.march,
+            cfg.steps,
+            cfg.samples,
+        )
+        assert (s.storage, s.bits, s.width, s.height) == (cfg.storage, cfg.bits, 32, 24)
+
+
 def _rows(ours: list[tuple[float, float]], peer: list[tuple[float, float]]):
     mk = lambda m, t, e: {"method": m, "sum_pass_ms": t, "mae": e}  # noqa: E731
     return [mk("psrao-h/float", t, e) for t, e in ours], [mk("gtao", t, e) for t, e in peer]
@@ -308,8 +323,14 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         )
         ours = [r for r in runs if r["method"].startswith(prefix)]
         best = bench.best_within(ours, summary["budget_ms"])
-        cell = line.rstrip(" |").rsplit("| ", 1)[1].strip("*")
-        assert cell == (f"{best['mae']:.4f}" if best else "-"), line
+        peer_cell, cell = [c.strip() for c in line.strip(" |").split("|")][-2:]
+        assert cell.strip("*") == (f"{best['mae']:.4f}" if best else "-"), line
+        peers = [r for r in runs if not r["method"].startswith("psrao")]
+        bp = bench.best_within(peers, summary["budget_ms"])
+        name = bench.report.PEER_NAMES[bp["method"]] if bp else ""
+        assert peer_cell == (f"{name} {bp['mae']:.4f}" if bp else "-")
+        if best and bp:  # bold where psrao is at least as accurate as the best peer
+            assert cell.startswith("**") == (float(cell.strip("*")) <= bp["mae"] + 5e-5), line
     assert "bench [" in capsys.readouterr().err  # the progress bar
 
 

@@ -309,6 +309,14 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     ratio = checks["triangles"]["hierarchical_over_linear"]["psrao-h/packed32"]
     assert set(map(int, ratio)) == {968, 4050} and all(x > 0 for x in ratio.values())
 
+    # the cost check: the default scene's AO pass in both marches, same run
+    c = checks["cost"]
+    assert c["resolution"] == list(grid.cost_size) and c["samples"] == grid.cost_samples
+    assert (c["linear"]["steps"], c["hierarchical"]["cap"]) == (grid.cost_steps, grid.cost_cap)
+    assert c["ratio"] == pytest.approx(c["hierarchical"]["ao_ms"] / c["linear"]["ao_ms"])
+    assert c["at_most_1.5"] == (c["ratio"] <= 1.5)
+    assert f"ratio {c['ratio']:.2f}" in table
+
     # readme.md: the README's section, generated from this run
     readme = (out / "readme.md").read_text()
     assert readme.startswith("## What accuracy costs in time")

@@ -15,7 +15,9 @@ from . import report as rp
 from .grid import ALL_METHODS, GRIDS, MARCHES, SCENES, Grid, configs
 from .runner import (
     Report,
+    cost_configs,
     density_configs,
+    run_cost_check,
     run_density_sweep,
     run_scene,
     run_triangle_sweep,
@@ -120,7 +122,7 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
     n_cfg = len(configs(grid)) * len(grid.resolutions) * len(scenes)
     n_tri = len(grid.triangle_counts) * len(triangle_methods(grid))
     n_den = len(grid.density_counts) * len(density_configs(grid))
-    total = n_cfg + n_tri + n_den
+    total = n_cfg + n_tri + n_den + len(cost_configs(grid))
     ctx = get_context()
     log(
         f"psrao bench ({name}): {total} configurations, {len(scenes)} scenes, "
@@ -135,6 +137,7 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
             run_triangle_sweep(grid, report, bar, done, total, log)
         if grid.density_counts:
             run_density_sweep(grid, report, bar, done, total, log)
+        run_cost_check(grid, report, bar, done, total, log)
 
     files: dict[str, bytes] = {}
     summary: dict = {"resolution": None, "budget_ms": budget_ms, "cells": {}}
@@ -149,6 +152,7 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
         "pareto": rp.pareto_checks(rp.scene_groups(report)),
         "density": rp.density_check(report.density_rows),
         "triangles": rp.triangle_check(report.triangle_rows),
+        "cost": rp.cost_check(report.cost_rows),
     }
     if report.rows:
         big = [r for r in report.rows if (r["width"], r["height"]) == res]

@@ -42,6 +42,11 @@ class Grid:
     density_steps: tuple[int, ...] = (16, 64)  # linear march and peers
     density_caps: tuple[int, ...] = (64, 256)  # hierarchical march
     density_storages: tuple[str, ...] = ("float", "packed32")
+    # the cost check: AO pass of the default scene, hierarchical at its cap over linear
+    cost_size: tuple[int, int] | None = (640, 480)
+    cost_samples: int = 16
+    cost_steps: int = 16  # linear
+    cost_cap: int = 64  # hierarchical: keep at the march's default cap
     frames: int = FRAMES
     reference_rays: int = REFERENCE_RAYS
 
@@ -70,6 +75,7 @@ QUICK = Grid(
     density_size=(80, 60),
     density_steps=(16,),
     density_caps=(64,),
+    cost_size=(320, 240),
 )
 TINY = Grid(
     scenes=("thin",),
@@ -91,6 +97,10 @@ TINY = Grid(
     density_steps=(4,),
     density_caps=(8,),
     density_storages=("packed32",),
+    cost_size=(64, 48),
+    cost_samples=4,
+    cost_steps=4,
+    cost_cap=8,
     frames=5,
     reference_rays=64,
 )

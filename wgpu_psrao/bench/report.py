@@ -316,6 +316,23 @@ def triangle_check(rows: list[dict]) -> dict:
     return out
 
 
+def cost_check(rows: list[dict]) -> dict | None:
+    """The default scene's AO pass: hierarchical at its cap over linear (same run)."""
+    if len(rows) < 2:
+        return None
+    lin = next(r for r in rows if r["march"] == "linear")
+    hier = next(r for r in rows if r["march"] == "hierarchical")
+    ratio = hier["ao_ms"] / lin["ao_ms"] if lin["ao_ms"] > 0 else None
+    return {
+        "resolution": [lin["width"], lin["height"]],
+        "samples": lin["samples"],
+        "linear": {"steps": lin["steps"], "ao_ms": lin["ao_ms"]},
+        "hierarchical": {"cap": hier["steps"], "ao_ms": hier["ao_ms"]},
+        "ratio": ratio,
+        "at_most_1.5": ratio is not None and ratio <= 1.5,
+    }
+
+
 def checks_markdown(checks: dict) -> list[str]:
     lines = ["## Checks against the targets of issue 10", ""]
     pc = checks.get("pareto", {})
@@ -357,6 +374,16 @@ def checks_markdown(checks: dict) -> list[str]:
         lines += [
             f"thin, within {t['budget_ms']:g} ms: psrao-h {o_txt} against the best peer "
             f"{p_txt}: {'at most' if t['at_most_half'] else 'more than'} 0.5x.",
+            "",
+        ]
+    c = checks.get("cost")
+    if c:
+        lines += [
+            f"Cost, default scene at {c['resolution'][0]}x{c['resolution'][1]}, "
+            f"{c['samples']} directions: AO pass {c['hierarchical']['ao_ms']:.1f} ms "
+            f"hierarchical (cap {c['hierarchical']['cap']}) against "
+            f"{c['linear']['ao_ms']:.1f} ms linear ({c['linear']['steps']} steps): ratio "
+            f"{c['ratio']:.2f} ({'at most' if c['at_most_1.5'] else 'more than'} 1.5).",
             "",
         ]
     tri = checks.get("triangles", {}).get("hierarchical_over_linear", {})

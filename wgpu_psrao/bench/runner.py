@@ -19,6 +19,7 @@ class Report:
     rows: list[dict] = field(default_factory=list)  # runs.csv
     triangle_rows: list[dict] = field(default_factory=list)  # triangles.csv
     density_rows: list[dict] = field(default_factory=list)  # density.csv
+    cost_rows: list[dict] = field(default_factory=list)  # summary.json checks.cost
     notices: list[str] = field(default_factory=list)
 
 
@@ -223,6 +224,53 @@ def run_triangle_sweep(grid: Grid, report: Report, bar, done: list, total: int, 
             done[0] += 1
             bar(done[0], total)
         log(f"triangles {scene.triangle_count}: {time.perf_counter() - t0:.1f} s")
+
+
+def cost_configs(grid: Grid) -> list[Config]:
+    """The cost check: the default scene's storage, linear at ``cost_steps``, hierarchical
+    at ``cost_cap`` (psrao only, both marches in the grid)."""
+    if grid.cost_size is None or "psrao" not in grid.methods or len(grid.marches) < 2:
+        return []
+    from ..scene import load_scene
+
+    base = load_scene(scene_path("default")).render_settings()
+    n = grid.cost_samples
+    return [
+        Config("psrao", base.storage, base.bits, n, grid.cost_steps, "linear"),
+        Config("psrao", base.storage, base.bits, n, grid.cost_cap, "hierarchical"),
+    ]
+
+
+def run_cost_check(grid: Grid, report: Report, bar, done: list, total: int, log) -> None:
+    """AO-pass time of the default scene at ``grid.cost_size`` in both marches (same run)."""
+    from ..renderer import Renderer
+    from ..scene import load_scene
+
+    cfgs = cost_configs(grid)
+    if not cfgs:
+        return
+    scene = load_scene(scene_path("default"))
+    base = scene.render_settings()
+    w, h = grid.cost_size
+    renderer = Renderer(scene, base.replace(width=w, height=h))
+    for cfg in cfgs:
+        t = timed_frames(renderer, settings_of(base, cfg, w, h), grid.frames)
+        report.cost_rows.append(
+            {
+                "method": cfg.label,
+                "march": cfg.march,
+                "width": w,
+                "height": h,
+                "samples": cfg.samples,
+                "steps": cfg.steps,
+                "ao_ms": t["passes"].get("ao", 0.0),
+                "sum_pass_ms": t["sum_pass_ms"],
+            }
+        )
+        done[0] += 1
+        bar(done[0], total)
+    a, b = report.cost_rows[-2:]
+    log(f"cost {w}x{h}: AO {a['ao_ms']:.1f} ms linear, {b['ao_ms']:.1f} ms hierarchical")
 
 
 def density_configs(grid: Grid) -> list[Config]:

@@ -32,7 +32,7 @@ GREEN = imgui.ImVec4(0.5, 0.9, 0.5, 1.0)
 # slider ranges shown (ctrl+click types any value the description allows)
 UI_RANGE = {
     "samples": (1, 64),
-    "steps": (1, 64),
+    "steps": (0, 256),
     "blur_radius": (1, 16),
     "blur_depth_sigma": (1e-3, 1.0),
     "blur_normal_power": (0.0, 64.0),
@@ -150,7 +150,7 @@ class Inspector:
             if imgui.collapsing_header(
                 "Ambient occlusion", imgui.TreeNodeFlags_.default_open.value
             ):
-                for name in ("method", "storage"):
+                for name in ("method", "storage", "march"):
                     self._setting(name, changes)
                 self._bits(changes)
                 for name in ("samples", "steps", "radius", "falloff", "blur"):

@@ -42,7 +42,7 @@ GUI_SPECS: dict[str, dict[str, Any]] = {
 # Labels the panel shows (the thesis' words where it has them)
 LABELS = {
     "samples": "kernel size",
-    "steps": "march steps",
+    "steps": "march steps (0 = auto)",
     "bits": "bits x / y / z",
     "blur_radius": "blur radius",
     "blur_depth_sigma": "blur depth sigma",

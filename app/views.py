@@ -29,6 +29,7 @@ VIEW_LABELS = {
     "vertex0": "stored vertex 0",
     "vertex1": "stored vertex 1",
     "vertex2": "stored vertex 2",
+    "iterations": "march iterations",
     ERROR_VIEW: "error vs Embree reference",
 }
 VIEW_HELP = {
@@ -41,6 +42,9 @@ VIEW_HELP = {
     "(quantization shows as bands)",
     "vertex1": "vertex 1 of the stored triangle as a colour in the packing box",
     "vertex2": "vertex 2 of the stored triangle as a colour in the packing box",
+    "iterations": "hierarchical march: mean traversal iterations per direction as a heatmap, "
+    "log scale from 1 (dark blue) to the cap (red: the cap cuts directions short there); "
+    "needs march = hierarchical",
     ERROR_VIEW: "signed error A_gpu - A_ref per pixel: red = GPU too open (misses occlusion "
     "the Embree reference sees, e.g. hidden or off-screen occluders), blue = GPU too dark, "
     "white = agrees; computed on request, stale after a camera move",

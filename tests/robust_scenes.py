@@ -104,11 +104,17 @@ def ceiling_case(h=1.0, R=2.0):
     return c
 
 
-def floor_wall_case(R=1.0):
+def floor_wall_case(R=1.0, fine=False):
+    """The floor beside a wall; ``fine`` adds, coplanar, a dense tessellation of both near
+    the crease (cells 0.06 x 0.03, about a texel at 160x120): the dense-mesh case."""
     floor = oracles.quad_grid_triangles((0, 0, -20), (0, 0, 40), (40, 0, 0), 4)
     wall = wind([(0, 0, -60), (0, 0, 60), (0, 60, 0)], np.array([1.0, 0, 0]))
+    parts = [floor, wall[None]]
+    if fine:
+        parts.append(oracles.quad_grid_triangles((0, 0, -3), (0, 0, 6), (3, 0, 0), 100))
+        parts.append(oracles.quad_grid_triangles((0, 0, -3), (0, 3, 0), (0, 0, 6), 100))
     cam = Camera(eye=(2.2, 1.6, 2.2), target=(0.2, 0.0, 0.0), up=(0, 1, 0), fov_y=80)
-    c = Case("floor-wall", np.concatenate([floor, wall[None]]), cam, R, 0)
+    c = Case("floor-wall", np.concatenate(parts), cam, R, 0)
 
     def select(pos, nrm):
         d = pos[..., 0]
@@ -177,8 +183,18 @@ def groove_case(alpha_deg, R=1.0):
     return c
 
 
-def render_case(case: Case, storage: str, samples=64, steps=256, bits=(11, 11, 10), seed=0, r=None):
+def render_case(
+    case: Case,
+    storage: str,
+    samples=64,
+    steps=256,
+    bits=(11, 11, 10),
+    seed=0,
+    r=None,
+    march="linear",
+):
     s = Settings(
+        march=march,
         width=W,
         height=H,
         storage=storage,

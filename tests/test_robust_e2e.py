@@ -21,7 +21,7 @@ from wgpu_psrao.settings import Settings
 pytestmark = gpu
 
 STORAGES = ["float", "triangle-id", "packed"]
-N_TESTS = 15  # analytic-scene comparisons in this module (Bonferroni)
+N_TESTS = 24  # analytic-scene comparisons in this module (Bonferroni)
 
 
 def check_case(case, storage, **kw):
@@ -57,6 +57,28 @@ def test_ceiling(storage):
     assert_matches(S.ceiling_case(), storage)
 
 
+# The hierarchical march on the same oracles (cap 256: no direction is cut short).
+@pytest.mark.parametrize("storage", STORAGES)
+def test_floor_beside_wall_hierarchical(storage):
+    assert_matches(S.floor_wall_case(), storage, march="hierarchical")
+
+
+@pytest.mark.parametrize("storage", ["float", "packed"])
+def test_fine_floor_beside_wall_hierarchical(storage):
+    # catches: an open front surface (triangles about a texel: rays cross triangles no
+    # texel stores) and risers left open between neighbouring texels' planes
+    assert_matches(S.floor_wall_case(fine=True), storage, march="hierarchical")
+
+
+@pytest.mark.parametrize("alpha", [60, 90, 120])
+def test_v_groove_hierarchical(alpha):
+    assert_matches(S.groove_case(alpha), "float", march="hierarchical")
+
+
+def test_ceiling_hierarchical():
+    assert_matches(S.ceiling_case(), "float", march="hierarchical")
+
+
 def test_groove_quadrature_tends_to_infinite_oracle():
     for a in (60, 90, 120):
         o, err = ref.groove_occlusion(1e-6, math.radians(a), 1.0, 0.0, n=1200)
@@ -84,7 +106,7 @@ PLANE_MODES = [
 ]
 
 
-def lone_plane_occlusion(storage, bits):
+def lone_plane_occlusion(storage, bits, march="linear"):
     """Per (distance, elevation): (pixels seeing the plane, pixels with AO < 1)."""
     r, out = None, {}
     for D in (1e-2, 1.0, 1e2, 1e4):
@@ -102,6 +124,7 @@ def lone_plane_occlusion(storage, bits):
                 steps=32,
                 radius=0.2 * D,
                 blur=False,
+                march=march,
             )
             scene = Scene.from_triangles(tris, cam)
             if r is None:
@@ -123,8 +146,18 @@ def test_lone_plane_zero_occlusion(storage, bits):
         assert occluded == 0, (D, elev, occluded)
 
 
+@pytest.mark.parametrize("storage,bits", PLANE_MODES, ids=lambda v: str(v))
+def test_lone_plane_zero_occlusion_hierarchical(storage, bits):
+    # catches: patches that self-intersect (a neighbour's plane, quantized, crossed by a
+    # grazing ray from an offset origin) or riser hits between coplanar texels
+    march = "hierarchical"
+    for (D, elev), (seen, occluded) in lone_plane_occlusion(storage, bits, march).items():
+        assert seen > 100
+        assert occluded == 0, (D, elev, occluded)
+
+
 # ---------------------------------------------------------------- invariance
-def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None):
+def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None, march="linear"):
     c = S.floor_wall_case()
     sh = np.asarray(shift)
     tris = c.tris * scale + sh
@@ -142,6 +175,7 @@ def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None)
         steps=64,
         radius=c.radius * scale,
         blur=False,
+        march=march,
     )
     scene = Scene.from_triangles(tris, cam)
     if r is None:
@@ -166,18 +200,18 @@ def same_ao(a, b, mask, samples=32):
     return diff <= allowed
 
 
-def compare_renders(storage, scales=(), shifts=()):
+def compare_renders(storage, scales=(), shifts=(), march="linear"):
     """The floor beside a wall at scale 1, then scaled / shifted: per variant the
     fraction of pixels with the same coverage, whether the AO is bit-identical on the
     pixels both cover, and (|difference of the mean AO|, allowed)."""
-    r, a, m = floor_wall_render(storage=storage)
+    r, a, m = floor_wall_render(storage=storage, march=march)
     out = {}
     for k in scales:
-        r, b, m2 = floor_wall_render(k, storage=storage, r=r)
+        r, b, m2 = floor_wall_render(k, storage=storage, r=r, march=march)
         mm = m & m2
         out[k] = ((m == m2).mean(), bool(np.array_equal(a[mm], b[mm])), ao_difference(a, b, mm))
     for shift in shifts:
-        r, b, m2 = floor_wall_render(shift=shift, storage=storage, r=r)
+        r, b, m2 = floor_wall_render(shift=shift, storage=storage, r=r, march=march)
         mm = m & m2
         out[shift] = ((m == m2).mean(), bool(np.array_equal(a[mm], b[mm])), ao_difference(a, b, mm))
     return out
@@ -187,20 +221,24 @@ SCALES = (1024.0, 1000.0, 1e-3)
 SHIFTS = ((1e4, -3e3, 5e4), (123456.789, 0.0, -98765.4321), (1e6, 1e6, 1e6))
 
 
+@pytest.mark.parametrize("march", ["linear", "hierarchical"])
 @pytest.mark.parametrize("storage", ["float", "packed"])
-def test_scale_invariance(storage):
-    # catches: an absolute epsilon anywhere (offset, det, t range)
-    for k, (covered, identical, (diff, allowed)) in compare_renders(storage, scales=SCALES).items():
+def test_scale_invariance(storage, march):
+    # catches: an absolute epsilon anywhere (offset, det, t range, pyramid margins)
+    cmp = compare_renders(storage, scales=SCALES, march=march)
+    for k, (covered, identical, (diff, allowed)) in cmp.items():
         assert covered > 0.99, k
         if k == 1024.0:  # a power of two scales every float operation exactly
             assert identical, k
         assert diff <= allowed, (k, diff, allowed)
 
 
+@pytest.mark.parametrize("march", ["linear", "hierarchical"])
 @pytest.mark.parametrize("storage", ["float", "triangle-id", "packed"])
-def test_far_from_origin(storage):
+def test_far_from_origin(storage, march):
     # catches: world-space float32 positions (rounding at 1e5 is 8e-3, the scene's detail)
-    for shift, (covered, _, (diff, allowed)) in compare_renders(storage, shifts=SHIFTS).items():
+    cmp = compare_renders(storage, shifts=SHIFTS, march=march)
+    for shift, (covered, _, (diff, allowed)) in cmp.items():
         assert covered > 0.99, shift
         assert diff <= allowed, (shift, diff, allowed)
 

@@ -209,7 +209,7 @@ def _print_timings(renderer, frame, settings, seconds: float) -> None:
     print(
         f"{renderer.scene.source}: {renderer.triangle_count} triangles, {w}x{h}, "
         f"{settings.method}/{frame.plan.storage}, "
-        f"{settings.samples} samples x {settings.steps} steps, "
+        f"{settings.samples} samples x {settings.effective_steps} steps, "
         f"on {renderer.ctx.describe()}"
     )
     spread = frame.spread_ms

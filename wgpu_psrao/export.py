@@ -132,6 +132,9 @@ def metadata(renderer, frame, settings) -> dict:
         "projection_convention": "WebGPU clip z in [0, 1], reverse-Z (near -> 1), "
         "right-handed view space looking down -z",
         "settings": settings.as_dict(),
+        "steps_used": settings.effective_steps,
+        # the hierarchical march's counts: directions the iteration cap cut short
+        "march": renderer.march_stats(),
         "effects": list(renderer.scene.effects),
         "passes": frame.passes,
         "timings_ms": frame.timings_ms,

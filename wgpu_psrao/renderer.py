@@ -198,7 +198,8 @@ class Renderer:
         u["light_dir"][:3] = light / np.linalg.norm(light)
         u["bits"][:3] = settings.bits
         u["size"] = (w, h)
-        u["samples"], u["steps"], u["radius"] = settings.samples, settings.steps, settings.radius
+        u["samples"], u["radius"] = settings.samples, settings.radius
+        u["steps"] = settings.effective_steps
         u["self_offset"] = self.self_offset(settings)
         u["seed"] = settings.seed
         u["tri_count"] = self.triangle_count
@@ -470,7 +471,7 @@ class Renderer:
             "pixels": pixels,
             "directions": pixels * self.settings.samples,
             "max_iterations_per_pixel": int(stats["max_iterations"]),
-            "cap": self.settings.steps,
+            "cap": self.settings.effective_steps,
         }
 
     def surface(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

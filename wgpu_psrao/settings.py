@@ -34,6 +34,14 @@ VIEWS = (
 METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 
+#: what --steps 0 (auto) means: march steps of the linear march and the peers ...
+DEFAULT_STEPS = 16
+#: ... and the iteration cap of the hierarchical march. A traversal iteration
+#: costs about two linear steps on lavapipe, but the march visits every texel
+#: near a surface, so it needs more: at 640x480 on the default scene a cap of 64
+#: cuts 0.3% of the directions short (docs/bench.md).
+HIERARCHICAL_CAP = 64
+
 # Stages in frame order; a setting invalidates its stage and every later one.
 STAGES = ("triangle", "surface", "ao", "blur", "composite")
 
@@ -84,13 +92,14 @@ class Settings:
         16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"
     )
     steps: int = setting(
-        16,
-        lo=1,
+        0,
+        lo=0,
         hi=1024,
         units="steps",
         stage="ao",
-        help="screen-space march steps per direction (hierarchical march: the cap on "
-        "traversal iterations per direction; the directions it cuts short are counted)",
+        help="screen-space march steps per direction; for --march hierarchical the cap on "
+        "traversal iterations per direction (the directions it cuts short are counted); "
+        f"0 = auto: {HIERARCHICAL_CAP} for the hierarchical march, {DEFAULT_STEPS} otherwise",
     )
     march: str = setting(
         "linear",
@@ -174,6 +183,15 @@ class Settings:
                 value = _coerce(f, value, _where(_source, f.name))
             values[f.name] = value
         return Settings(**values)
+
+    @property
+    def effective_steps(self) -> int:
+        """The steps (or, for the hierarchical march, the iteration cap) a render uses:
+        ``steps``, or for 0 (auto) the march's default."""
+        if self.steps:
+            return self.steps
+        hierarchical = self.method == "psrao" and self.march == "hierarchical"
+        return HIERARCHICAL_CAP if hierarchical else DEFAULT_STEPS
 
     def as_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)

@@ -179,9 +179,10 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
         let iz1 = seg_iz(s, f_exit);
         let in_front = min(iz0, iz1) > bounds.x;
         let behind = max(iz0, iz1) < bounds.y;
+        var up = false;
         if (in_front || behind) {
             front_before = in_front;
-            level = min(level + 1u, top);  // skipped: try a coarser cell next
+            up = level < top;  // skipped: try a coarser cell next
         } else if (level > 0u) {
             level -= 1u;  // a crossing may lie in this cell: look closer
             continue;
@@ -242,6 +243,12 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
         cur = next_texel(s, cur, lo, hi, f_exit, exit_by_x);
         by_x = exit_by_x;
         f = f_exit;
+        // Go up only into a coarser cell not tried yet: the parent of the cell
+        // just skipped was refused (that is how the march got down here) unless
+        // the step left it.
+        if (up && any((cur >> vec2u(level + 1u)) != (cell >> vec2u(1u)))) {
+            level += 1u;
+        }
     }
     if (best < PS_BIG) {
         out.t = best;

@@ -78,10 +78,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     color = vec3f(select(0.0, 1.0 - clamp((nz.w - ps_frame.depth_lo) / span, 0.0, 1.0), covered));
 //!endif
 //!if VIEW_ITERATIONS
-    // Hierarchical march: mean traversal iterations per direction over the cap
-    // (--steps), so red is where the cap cuts rays short.
+    // Hierarchical march: mean traversal iterations per direction, log scale
+    // from 1 to the cap (--steps), so red is where the cap cuts rays short.
     let its = textureLoad(in_iterations, texel, 0).x;
-    color = select(background(texel) * 0.3, heat(its / f32(max(ps_frame.steps, 1u))), covered);
+    let level = log2(max(its, 1.0)) / log2(max(f32(ps_frame.steps), 2.0));
+    color = select(background(texel) * 0.3, heat(level), covered);
 //!endif
 //!if VIEW_IDS
     let tri = ps_load_triangle(texel);

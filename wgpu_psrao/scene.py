@@ -97,6 +97,97 @@ class Scene:
         )
         return Scene(camera=camera.validate(), meshes=[mesh], **kw)
 
+    @staticmethod
+    def from_arrays(
+        positions: Any,
+        indices: Any,
+        matrices: Any = None,
+        *,
+        camera: Camera | None = None,
+        names: list[str] | None = None,
+        effects: tuple[str, ...] = EFFECTS,
+        light_dir: tuple[float, float, float] = (0.4, 1.0, 0.6),
+        settings: dict[str, Any] | None = None,
+        source: str = "<arrays>",
+    ) -> Scene:
+        """A scene from numpy arrays: what a program that already holds its meshes has.
+
+        ``positions``: one (V, 3) array of real numbers, or a list of them (one per
+        mesh); ``indices``: likewise (T, 3) integer triangle indices into that mesh's
+        positions; ``matrices``: None (identity), or one 4x4 affine model matrix per
+        mesh (a list, or an (M, 4, 4) array), applied to column vectors
+        (``world = M @ [x, y, z, 1]``) in float64. ``camera``: a :class:`Camera`;
+        None frames the scene as a mesh file opened directly is framed.
+
+        Checked as the file loaders check a mesh, with the same messages: an
+        :class:`~wgpu_psrao.errors.InputError` names the array (``positions[1]``,
+        ``indices[0]``, ``matrices[2]``) and what is wrong: shape, dtype, NaN or
+        infinity, indices out of range, empty. Degenerate triangles are dropped with
+        a warning, as for files.
+        """
+        pos_list, several = _per_mesh(positions, "positions", 2)
+        idx_list, _ = _per_mesh(indices, "indices", 2)
+        if len(idx_list) != len(pos_list):
+            raise culprit("indices", f"{len(idx_list)} arrays for {len(pos_list)} position arrays")
+        if matrices is None:
+            mat_list = [None] * len(pos_list)
+        else:
+            mat_list, _ = _per_mesh(matrices, "matrices", 2)
+            if len(mat_list) != len(pos_list):
+                raise culprit(
+                    "matrices", f"{len(mat_list)} matrices for {len(pos_list)} meshes (one each)"
+                )
+        if names is not None and (
+            len(names) != len(pos_list) or not all(isinstance(n, str) for n in names)
+        ):
+            raise culprit("names", f"must be {len(pos_list)} strings, one per mesh")
+        meshes = []
+        for i, (pos, idx, mat) in enumerate(zip(pos_list, idx_list, mat_list, strict=True)):
+            at = f"[{i}]" if several else ""
+            vertices = _real_array(pos, f"positions{at}", (None, 3), "(V, 3)")
+            faces = _integer_array(idx, f"indices{at}", (None, 3), "(T, 3)")
+            if vertices.shape[0] == 0:
+                raise culprit(f"positions{at}", "is empty: a mesh needs vertices")
+            name = names[i] if names is not None else f"mesh{i}"
+            mesh = _checked_mesh(
+                name,
+                vertices,
+                faces,
+                f"mesh{at} ({name})",
+                vertices_where=f"positions{at}",
+                faces_where=f"indices{at}",
+            )
+            if mat is not None:
+                mesh.positions = _apply_matrix(mesh.positions, _model_matrix(mat, f"matrices{at}"))
+                if not np.all(np.isfinite(mesh.positions)):
+                    raise culprit(
+                        f"matrices{at}", "overflows: the transformed positions are not finite"
+                    )
+            meshes.append(mesh)
+        extra = dict(settings or {})
+        if camera is None:
+            all_pos = np.concatenate([m.positions for m in meshes])
+            camera, radius = _framing(all_pos.min(axis=0), all_pos.max(axis=0), source)
+            extra.setdefault("radius", radius)
+        elif not isinstance(camera, Camera):
+            raise culprit("camera", f"must be a wgpu_psrao.Camera (got {type(camera).__name__})")
+        light = _vec3(list(light_dir), "light_dir")
+        if np.linalg.norm(light) == 0:
+            raise culprit("light_dir", "must not be the zero vector")
+        for e in effects:
+            if e not in EFFECTS:
+                raise culprit("effects", f"unknown effect {e!r} (known: {', '.join(EFFECTS)})")
+        scene = Scene(
+            camera=camera.validate("camera"),
+            meshes=meshes,
+            effects=tuple(e for e in EFFECTS if e in effects),
+            light_dir=tuple(light),
+            settings=extra,
+            source=source,
+        )
+        scene.render_settings()  # validate the per-scene settings now
+        return scene
+
 
 # --------------------------------------------------------------------- loading
 def default_scene_path() -> Path:
@@ -166,11 +257,16 @@ def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
 def _scene_from_mesh_file(p: Path) -> Scene:
     """A mesh file opened directly: frame it with a camera looking at it."""
     mesh = _load_mesh_file(p, str(p))
-    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    camera, radius = _framing(mesh.positions.min(axis=0), mesh.positions.max(axis=0), str(p))
+    return Scene(camera, [mesh], source=str(p), settings={"radius": radius})
+
+
+def _framing(lo: np.ndarray, hi: np.ndarray, where: str) -> tuple[Camera, float]:
+    """A camera looking at the box [lo, hi] from above and in front, and an AO radius."""
     center, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
     eye = center + np.array([0.35, 0.45, 1.0]) * size * 1.1
-    camera = Camera(tuple(eye), tuple(center), (0.0, 1.0, 0.0), 45.0).validate(str(p))
-    return Scene(camera, [mesh], source=str(p), settings={"radius": 0.1 * size})
+    camera = Camera(tuple(eye), tuple(center), (0.0, 1.0, 0.0), 45.0).validate(where)
+    return camera, 0.1 * size
 
 
 def _parse_mesh(m: dict, where: str, base_dir: Path) -> Mesh:
@@ -387,18 +483,29 @@ def _precheck_obj(text: str, where: str) -> None:
                     )
 
 
-def _checked_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, where: str) -> Mesh:
+def _checked_mesh(
+    name: str,
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    where: str,
+    *,
+    vertices_where: str | None = None,
+    faces_where: str | None = None,
+) -> Mesh:
+    """The checks every mesh passes, from a file or from arrays; ``vertices_where`` and
+    ``faces_where`` name the arrays where they are the caller's (default: ``where``)."""
+    v_where, f_where = vertices_where or where, faces_where or where
     if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
         raise culprit(where, "mesh has no triangles")
     if faces.shape[0] == 0:
-        raise culprit(where, "mesh has no triangles")
+        raise culprit(f_where, "mesh has no triangles")
     if not np.all(np.isfinite(vertices)):
         bad = int(np.argwhere(~np.isfinite(vertices).all(axis=1))[0, 0])
-        raise culprit(where, f"vertex {bad} has a NaN or infinite coordinate")
+        raise culprit(v_where, f"vertex {bad} has a NaN or infinite coordinate")
     faces = faces.astype(np.int64)
     if faces.min() < 0 or faces.max() >= vertices.shape[0]:
         raise culprit(
-            where,
+            f_where,
             f"face indices out of range (have {vertices.shape[0]} vertices, "
             f"indices span {faces.min()}..{faces.max()})",
         )
@@ -424,6 +531,67 @@ def _check_keys(d: dict, known: set[str], source: str, prefix: str) -> None:
             raise culprit(
                 f"{source}: {prefix}{key}", f"unknown key (known: {', '.join(sorted(known))})"
             )
+
+
+def _per_mesh(value: Any, where: str, item_ndim: int) -> tuple[list, bool]:
+    """One array, or a list (or stacked array) of them, one per mesh: (the list, whether
+    there were several)."""
+    if isinstance(value, list | tuple):
+        if not value:
+            raise culprit(where, "is empty: a scene needs at least one mesh")
+        try:
+            ndims = [np.ndim(v) for v in value]
+        except ValueError:  # ragged: a list of arrays of different lengths
+            ndims = [item_ndim]
+        if all(n == item_ndim for n in ndims):
+            return list(value), True
+        return [value], False
+    if isinstance(value, np.ndarray) and value.ndim == item_ndim + 1:
+        if value.shape[0] == 0:
+            raise culprit(where, "is empty: a scene needs at least one mesh")
+        return list(value), True
+    return [value], False
+
+
+def _as_array(a: Any, where: str, shape: tuple, shape_text: str) -> np.ndarray:
+    try:
+        arr = np.asarray(a)
+    except (TypeError, ValueError) as e:
+        raise culprit(where, f"is not an array of numbers ({str(e)[:80]})") from None
+    wrong = any(n is not None and arr.shape[i] != n for i, n in enumerate(shape[: arr.ndim]))
+    if arr.ndim != len(shape) or wrong:
+        raise culprit(where, f"must have shape {shape_text} (got {arr.shape})")
+    return arr
+
+
+def _real_array(a: Any, where: str, shape: tuple, shape_text: str) -> np.ndarray:
+    arr = _as_array(a, where, shape, shape_text)
+    if arr.dtype.kind not in "fiu":
+        raise culprit(where, f"dtype must be a real number type (got {arr.dtype})")
+    return arr.astype(np.float64)
+
+
+def _integer_array(a: Any, where: str, shape: tuple, shape_text: str) -> np.ndarray:
+    arr = _as_array(a, where, shape, shape_text)
+    if arr.dtype.kind not in "iu":
+        raise culprit(where, f"dtype must be an integer type (got {arr.dtype})")
+    return arr.astype(np.int64)
+
+
+def _model_matrix(m: Any, where: str) -> np.ndarray:
+    mat = _real_array(m, where, (4, 4), "(4, 4)")
+    if not np.all(np.isfinite(mat)):
+        raise culprit(where, "has a NaN or infinite entry")
+    if not np.array_equal(mat[3], [0.0, 0.0, 0.0, 1.0]):
+        raise culprit(where, f"must be affine: last row [0, 0, 0, 1] (got {mat[3].tolist()})")
+    if np.linalg.det(mat[:3, :3]) == 0.0:
+        raise culprit(where, "is singular (its 3x3 part has determinant 0)")
+    return mat
+
+
+def _apply_matrix(pos: np.ndarray, mat: np.ndarray) -> np.ndarray:
+    """world = M @ [p, 1] for each row p, in float64."""
+    return pos @ mat[:3, :3].T + mat[:3, 3]
 
 
 def _vec3(v: Any, where: str) -> np.ndarray:

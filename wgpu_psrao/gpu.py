@@ -88,6 +88,21 @@ def create_context(
     return _create_context(without_features, limits)
 
 
+def context_for_device(device) -> GpuContext:
+    """A context around a caller's own ``wgpu.GPUDevice`` (pygfx's, an application's).
+
+    psrao then creates every buffer, texture and pipeline on that device and submits
+    to its queue. No feature is required (see requirements.py); the limits a frame
+    needs are checked per frame plan by the Renderer, with a DeviceError naming
+    what is missing.
+    """
+    import wgpu
+
+    if not isinstance(device, wgpu.GPUDevice):
+        raise DeviceError(f"device: expected a wgpu.GPUDevice (got {type(device).__name__})")
+    return GpuContext(device.adapter, device, frozenset(device.features), dict(device.limits))
+
+
 def _create_context(without_features: tuple[str, ...] = (), limits_override=None) -> GpuContext:
     if not os.environ.get("XDG_RUNTIME_DIR"):
         # wgpu/Mesa warn on every start without it; a private temp dir is enough.

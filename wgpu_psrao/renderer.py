@@ -15,10 +15,11 @@ import numpy as np
 
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
-from .frame import TEXTURES, FramePlan, make_plan, pass_writes
-from .gpu import FORMAT_BYTES, GpuContext, ResourceTracker, get_context
+from .frame import OUTPUTS, TEXTURES, FramePlan, make_plan, pass_writes
+from .gpu import FORMAT_BYTES, GpuContext, ResourceTracker, context_for_device, get_context
 from .passes import AO_PASSES, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
 from .passes.base import layout_entry
+from .requirements import check_plan
 from .scene import Scene
 from .settings import Settings
 from .shaders import compile_shader
@@ -40,11 +41,35 @@ class FrameResult:
     frame_count: int = 1
 
 
+# what texture() hands out: output name -> the renderer's texture
+GPU_OUTPUTS = {
+    "ao": "ao",
+    "ao_blurred": "ao_blurred",
+    "image": "color",
+    "position": "position",
+    "normal": "normal",
+}
+
+
 class Renderer:
+    """A scene on a GPU device, rendered into frames.
+
+    ``device``: a ``wgpu.GPUDevice`` of the caller's (pygfx's, an application's) to
+    render on instead of psrao's own; its limits are checked for each frame plan
+    (a DeviceError names what is missing). ``context``: a GpuContext (tests).
+    """
+
     def __init__(
-        self, scene: Scene, settings: Settings | None = None, context: GpuContext | None = None
+        self,
+        scene: Scene,
+        settings: Settings | None = None,
+        context: GpuContext | None = None,
+        device=None,
     ):
-        self.ctx = context or get_context()
+        if context is not None and device is not None:
+            raise InputError("Renderer: give device= or context=, not both")
+        self.ctx = context or (context_for_device(device) if device is not None else get_context())
+        self._checked_plans: set[FramePlan] = set()
         self.device = self.ctx.device
         self.res = ResourceTracker(self.device)
         self.passes: dict[str, Pass] = {
@@ -75,6 +100,10 @@ class Renderer:
         self.settings = (settings or scene.render_settings()).validate()
         self.camera = scene.camera
         self.set_scene(scene)
+        try:  # a device short of a limit fails here, not in the middle of a frame
+            self.plan(self.settings, OUTPUTS)
+        except InputError:
+            pass  # settings that no plan allows: render() names them
 
     # ------------------------------------------------------------------ scene
     def set_scene(self, scene: Scene) -> None:
@@ -281,7 +310,11 @@ class Renderer:
         self, settings: Settings | None = None, outputs: tuple[str, ...] = ("image",)
     ) -> FramePlan:
         s = settings or self.settings
-        return make_plan(s, self.scene.effects, outputs, self.ctx.has_primitive_index)
+        plan = make_plan(s, self.scene.effects, outputs, self.ctx.has_primitive_index)
+        if plan not in self._checked_plans:
+            check_plan(self, plan)
+            self._checked_plans.add(plan)
+        return plan
 
     def render(
         self,
@@ -425,6 +458,35 @@ class Renderer:
         arr = np.frombuffer(data, dtype=dtype).reshape(h, w, comps)
         return arr[..., 0] if comps == 1 else arr
 
+    def texture(self, name: str = "ao"):
+        """An output of the last render as the ``wgpu.GPUTexture`` itself, on
+        ``self.device``: for compositing on the GPU, without a copy through the host.
+
+        ``name``: "ao" (r32float accessibility in [0, 1], 1 = open, before blur),
+        "ao_blurred" (r32float, when the blur ran), "image" (rgba8unorm, the view),
+        "position" (rgba32float: camera-relative surface point, world minus eye, with
+        w = 1 where the pixel sees geometry, else 0), "normal" (rgba32float: unit
+        world-space normal, w = view depth). Row 0 is the top of the image, as in
+        WebGPU's framebuffer coordinates. Usage flags: STORAGE_BINDING |
+        TEXTURE_BINDING | COPY_SRC, and RENDER_ATTACHMENT on the rgba32float ones;
+        sample them with textureLoad (r32float and rgba32float are filterable only
+        with the device feature "float32-filterable").
+
+        The texture stays the renderer's: it is rewritten by later renders, and a
+        render of another size or a plan without this output destroys it, so take
+        it again after each render (this call is cheap).
+        """
+        if name not in GPU_OUTPUTS:
+            raise culprit("texture", f"unknown output {name!r} (known: {', '.join(GPU_OUTPUTS)})")
+        resource = GPU_OUTPUTS[name]
+        if resource not in self.res:
+            raise culprit(
+                "texture",
+                f"the last render made no {name!r} texture (render with outputs that "
+                f"include it: 'ao' for ao/ao_blurred, 'image' for image)",
+            )
+        return self.res.get(resource)
+
     def image(self) -> np.ndarray:
         return self.read_texture("color")
 
@@ -490,4 +552,4 @@ def render_scene(scene: Scene, settings: Settings | None = None, outputs=("image
     return r, r.render(outputs=outputs)
 
 
-__all__ = ["FrameResult", "Renderer", "render_scene"]
+__all__ = ["GPU_OUTPUTS", "FrameResult", "Renderer", "render_scene"]

@@ -25,6 +25,42 @@ SUBCOMMANDS = {
     "gui": ("wgpu_psrao.app.gui", "the desktop tuning inspector"),
 }
 
+# subcommand -> (the pyproject extra that installs what it needs, the modules it imports
+# from that extra). Without them the command still exists and says what to install.
+EXTRAS = {
+    "reference": ("reference", ("embreex",)),
+    "bench": ("bench", ("embreex", "matplotlib", "scipy")),
+    "gui": ("gui", ("imgui_bundle", "rendercanvas")),
+}
+
+
+def missing_modules(command: str) -> list[str]:
+    """The modules of ``command``'s extra that cannot be imported here (not importing them)."""
+    import importlib.util
+
+    missing = []
+    for module in EXTRAS.get(command, ("", ()))[1]:
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):
+            found = False
+        if not found:
+            missing.append(module)
+    return missing
+
+
+def _needs_extra(command: str, modules: list[str]):
+    """The run function of a command whose extra is not installed: one line, exit 2."""
+    extra = EXTRAS[command][0]
+
+    def run(args: argparse.Namespace) -> int:
+        raise InputError(
+            f"psrao {command} needs the extra '{extra}' (missing: {', '.join(modules)}): "
+            f"pip install 'wgpu-psrao[{extra}]'"
+        )
+
+    return run
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse that raises instead of printing usage and exiting."""
@@ -234,10 +270,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (module, help_text) in SUBCOMMANDS.items():
-        try:
-            mod = importlib.import_module(module)
-        except ImportError:
-            continue  # an optional part that is not installed
+        missing = missing_modules(name)
+        if not missing:
+            try:
+                mod = importlib.import_module(module)
+            except ModuleNotFoundError as e:
+                if name not in EXTRAS or e.name is None:
+                    raise
+                missing = [e.name]  # imported by the command, found missing on the way
+        if missing:
+            # an optional part that is not installed: the command is there and says so
+            extra = EXTRAS[name][0]
+            text = f"{help_text} (needs: pip install 'wgpu-psrao[{extra}]')"
+            p = sub.add_parser(name, help=text, description=text, add_help=False)
+            # whatever follows (--help included) is the command's: it only says what to install
+            done = argparse.Namespace(_run=_needs_extra(name, missing))
+            p.parse_known_args = lambda args=None, namespace=None, done=done: (done, [])
+            continue
         p = sub.add_parser(name, help=help_text, description=help_text)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)

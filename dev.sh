@@ -3,6 +3,7 @@
 #   ./dev.sh render [psrao render flags]   render the default scene to out/default.png
 #   ./dev.sh test   [pytest args]          lint (ruff) and run the test suite
 #   ./dev.sh psrao  ARGS...                any psrao command inside the environment
+#   ./dev.sh python ARGS...                python inside it (examples/pygfx_ao.py)
 # It creates .venv (pip install -e .[dev]) and, when no Vulkan adapter is found,
 # installs Mesa's software Vulkan driver (lavapipe) with apt where that is possible.
 set -euo pipefail
@@ -83,7 +84,11 @@ case "$cmd" in
         setup_python; setup_gpu
         exec "$VENV/bin/psrao" "$@"
         ;;
+    python)
+        setup_python; setup_gpu
+        exec "$VENV/bin/python" "$@"
+        ;;
     *)
-        sed -n '2,7p' "$0"; exit 2
+        sed -n '2,8p' "$0"; exit 2
         ;;
 esac

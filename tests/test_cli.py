@@ -23,7 +23,15 @@ def test_render_writes_png_and_exact_export(tmp_path, capsys):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     names = sorted(p.name for p in exp.iterdir())
     assert names == sorted(
-        ["ao.npy", "ao_blurred.npy", "mask.npy", "position.npy", "normal.npy", "meta.json"]
+        [
+            "ao.npy",
+            "ao_blurred.npy",
+            "mask.npy",
+            "position.npy",
+            "normal.npy",
+            "shading_normal.npy",
+            "meta.json",
+        ]
     )
     ao, mask = np.load(exp / "ao.npy"), np.load(exp / "mask.npy")
     pos, nrm = np.load(exp / "position.npy"), np.load(exp / "normal.npy")
@@ -45,6 +53,13 @@ def test_render_writes_png_and_exact_export(tmp_path, capsys):
     assert set(meta["timings_ms"]) == {"triangle", "surface", "ao", "blur_x", "blur_y", "composite"}
     assert meta["triangle_count"] > 1000 and meta["settings"]["samples"] == 4
     assert meta["adapter"]["backend_type"]
+    assert sorted(meta["files"]) == names
+    assert meta["accumulate"] == {"frames": 1, "directions_per_pixel": 4}
+    # the shading normal: unit, on the camera's side like the geometric one, close to it
+    sn = np.load(exp / "shading_normal.npy")
+    assert sn.shape == (48, 64, 3) and sn.dtype == np.float32
+    assert np.allclose(np.linalg.norm(sn[mask], axis=-1), 1.0, atol=1e-3)
+    assert np.all(sn[~mask] == 0) and np.all(np.sum(sn[mask] * nrm[mask], axis=-1) > 0.5)
     # the camera in meta reproduces the exported positions: they face the camera
     eye = np.array(meta["camera"]["eye"])
     assert np.all(np.sum((pos[mask] - eye) * nrm[mask], axis=-1) < 0)

@@ -32,6 +32,8 @@ def _expected(effects, outputs=("image",)):
     textures |= {"ao"} if ao else set()
     textures |= {"ao_tmp", "ao_blurred"} if ao and "blur" in effects else set()
     textures |= {"color"} if "image" in outputs else set()
+    # smooth shading: the triangle pass's shading-normal target from the corner normals
+    textures |= {"shading_normal", "corner_normals"} if "shading" in effects else set()
     return passes, textures
 
 

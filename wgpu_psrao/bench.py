@@ -231,7 +231,7 @@ def timed_frames(renderer, settings, frames: int, outputs=("ao",)) -> dict:
     for i in range(frames + 1):
         renderer.invalidate()  # force every pass to run (see docs/bench.md)
         t0 = time.perf_counter()
-        frame = renderer.render(settings=settings, outputs=outputs)
+        frame = renderer.render(settings=settings, outputs=outputs, submit="pass")
         wall = (time.perf_counter() - t0) * 1e3
         if i == 0:
             continue

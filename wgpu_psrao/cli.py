@@ -102,7 +102,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--export",
         metavar="DIR",
-        help="write ao.npy, mask.npy, position.npy, normal.npy, meta.json",
+        help="write what the frame has: ao.npy (+ ao_blurred.npy) where the scene's effects "
+        "have AO, mask.npy, position.npy, normal.npy, shading_normal.npy where they have "
+        "shading, meta.json (lists the files)",
     )
     parser.add_argument(
         "--frames",
@@ -110,6 +112,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="render N whole frames and report each pass's median and range over frames 2..N "
         "(the first includes shader compilation) [1..1000; default 1]",
+    )
+    parser.add_argument(
+        "--submit",
+        choices=("auto", "frame", "pass"),
+        default=None,
+        help="frame: every pass in one command buffer (pass times from GPU timestamps where "
+        "the device's are trusted); pass: one submission per pass, each timed on the wall "
+        "clock; auto: frame where timestamps are trusted, else pass [default: pass with "
+        "--frames, else auto]",
     )
     add_settings_arguments(parser)
 
@@ -126,9 +137,17 @@ def prepare_render(args: argparse.Namespace) -> dict:
     frames = _int_flag(args.frames, "--frames", 1, 1000)
     scene = load_scene_arg(args.scene)
     settings = settings_from_args(args, scene.render_settings())
-    outputs = (("image",) if out else ()) + (("ao", "surface") if export_dir else ())
+    if frames > 1 and settings.accumulate > 1:
+        raise InputError(
+            "--frames: times single frames; leave it out with --accumulate N (or give "
+            "--accumulate 1)"
+        )
+    exports = ("ao", "surface", "shading_normal")
+    outputs = (("image",) if out else ()) + (exports if export_dir else ())
     make_plan(settings, scene.effects, outputs, True)  # e.g. a view the effects cannot give
+    submit = getattr(args, "submit", None) or ("pass" if frames > 1 else "auto")
     return dict(
+        submit=submit,
         out=out,
         export_dir=export_dir,
         frames=frames,
@@ -154,11 +173,17 @@ def run(args: argparse.Namespace) -> int:
         f"{sum(estimate.values()) / 2**20:.1f} MiB + scene buffers "
         f"{renderer.scene_buffer_bytes() / 2**20:.1f} MiB"
     )
-    frame = renderer.render(outputs=outputs)
+    submit = job["submit"]
+    frame = renderer.render(outputs=outputs, submit=submit)
+    # --accumulate N: one more AO frame per render until N are in the mean
+    steps = [frame]
+    while frame.plan.accumulate and frame.accumulated < settings.accumulate:
+        frame = renderer.render(outputs=outputs, submit=submit)
+        steps.append(frame)
     history = [frame]
     for _ in range(frames - 1):
         renderer.invalidate()
-        history.append(renderer.render(outputs=outputs))
+        history.append(renderer.render(outputs=outputs, submit=submit))
     if frames > 1:
         frame = _median_frame(history[1:])
     files = export_files(renderer, frame, settings) if export_dir else {}
@@ -171,6 +196,12 @@ def run(args: argparse.Namespace) -> int:
         write_directory(export_dir, files)
         print(f"exported {', '.join(files)} to {export_dir}")
     _print_timings(renderer, frame, settings, time.perf_counter() - t0)
+    if len(steps) > 1:
+        total = sum(f.frame_ms for f in steps)
+        print(
+            f"  accumulated {frame.accumulated} frames ({frame.accumulated * settings.samples} "
+            f"directions per pixel) in {total:.1f} ms; the times above are the last frame's"
+        )
     return 0
 
 
@@ -190,15 +221,21 @@ def _median_frame(frames):
     from dataclasses import replace
 
     last = frames[-1]
-    med = {n: statistics.median(f.timings_ms[n] for f in frames) for n in last.passes}
+    timed = [n for n in last.passes if n in last.timings_ms]
+    med = {n: statistics.median(f.timings_ms[n] for f in frames) for n in timed}
     spread = {
         n: (min(f.timings_ms[n] for f in frames), max(f.timings_ms[n] for f in frames))
-        for n in last.passes
+        for n in timed
     }
+    walls = [f.frame_ms for f in frames]
+    spread["frame"] = (min(walls), max(walls))
+    queues = [f.queue_ms for f in frames]
+    spread["queue"] = (min(queues), max(queues))
     return replace(
         last,
         timings_ms=med,
-        frame_ms=statistics.median(f.frame_ms for f in frames),
+        frame_ms=statistics.median(walls),
+        queue_ms=statistics.median(queues),
         spread_ms=spread,
         frame_count=len(frames),
     )
@@ -213,17 +250,26 @@ def _print_timings(renderer, frame, settings, seconds: float) -> None:
         f"on {renderer.ctx.describe()}"
     )
     spread = frame.spread_ms
+
+    def rng(name: str) -> str:
+        return f"  [{spread[name][0]:.2f} .. {spread[name][1]:.2f}]" if spread else ""
+
     for name in frame.passes:
-        extra = f"  [{spread[name][0]:.2f} .. {spread[name][1]:.2f}]" if spread else ""
-        print(f"  {name:<10} {frame.timings_ms[name]:9.2f} ms{extra}")
+        if name in frame.timings_ms:
+            print(f"  {name:<10} {frame.timings_ms[name]:9.2f} ms{rng(name)}")
     total = sum(frame.timings_ms.values())
     what = (
         f"median of {frame.frame_count} frames after a warm-up frame, [min .. max]"
         if spread
         else "first frame, includes shader compilation"
     )
-    print(f"  {'sum':<10} {total:9.2f} ms ({frame.timing_method}; {what})")
-    print(f"  frame      {frame.frame_ms:9.2f} ms (render call, wall clock)")
+    if frame.timings_ms:
+        print(f"  {'sum':<10} {total:9.2f} ms ({frame.timing_method}; {what})")
+    else:
+        print(f"  (one submission; this device's timestamps are not trusted: {what})")
+    how = "one submission" if frame.submission == "frame" else "one submission per pass"
+    print(f"  queue      {frame.queue_ms:9.2f} ms{rng('queue')} (submit + wait, {how})")
+    print(f"  frame      {frame.frame_ms:9.2f} ms{rng('frame')} (render call, wall clock)")
     print(f"  total {seconds:.2f} s including start-up")
 
 

@@ -104,16 +104,24 @@ def write_directory(out_dir: str | Path, files: dict[str, bytes]) -> list[Path]:
 
 
 def export_files(renderer, frame, settings) -> dict[str, bytes]:
-    """The files of ``render --export``: ao.npy (+ ao_blurred.npy), mask.npy,
-    position.npy, normal.npy, meta.json."""
+    """The files of ``render --export``, following what the frame has: ao.npy (+
+    ao_blurred.npy) where it has AO, mask.npy, position.npy, normal.npy,
+    shading_normal.npy where it has smooth shading, meta.json (listing them)."""
+    plan = frame.plan
     mask, position, normal = renderer.surface()
-    files = {"ao.npy": npy_bytes(renderer.ao().astype(np.float32))}
-    if frame.plan.blur:
+    files = {}
+    if plan.ao:
+        files["ao.npy"] = npy_bytes(renderer.ao().astype(np.float32))
+    if plan.blur:
         files["ao_blurred.npy"] = npy_bytes(renderer.ao(blurred=True).astype(np.float32))
     files["mask.npy"] = npy_bytes(mask)
     files["position.npy"] = npy_bytes(position)
     files["normal.npy"] = npy_bytes(normal)
-    files["meta.json"] = json.dumps(metadata(renderer, frame, settings), indent=2).encode()
+    if plan.smooth:
+        files["shading_normal.npy"] = npy_bytes(renderer.shading_normal())
+    meta = metadata(renderer, frame, settings)
+    meta["files"] = [*files, "meta.json"]
+    files["meta.json"] = json.dumps(meta, indent=2).encode()
     return files
 
 
@@ -134,6 +142,12 @@ def metadata(renderer, frame, settings) -> dict:
         "settings": settings.as_dict(),
         "effects": list(renderer.scene.effects),
         "passes": frame.passes,
+        "accumulate": {
+            "frames": frame.accumulated,
+            "directions_per_pixel": frame.accumulated * settings.samples,
+        },
+        "submission": frame.submission,
+        "queue_ms": frame.queue_ms,
         "timings_ms": frame.timings_ms,
         "wall_ms": frame.wall_ms,
         "timing_method": frame.timing_method,

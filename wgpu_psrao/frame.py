@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from .errors import culprit
 from .settings import Settings
 
-OUTPUTS = ("image", "ao", "surface")
+# "shading_normal": the interpolated vertex normals of the composite's Lambert term
+OUTPUTS = ("image", "ao", "surface", "shading_normal")
 
 # texture resource -> its format
 TEXTURES = {
@@ -24,7 +25,10 @@ TEXTURES = {
     "tri_id": "r32uint",
     "position": "rgba32float",
     "normal": "rgba32float",
+    "shading_normal": "rgba16float",
     "ao": "r32float",
+    "ao_sum": "r32float",
+    "ao_mean": "r32float",
     "ao_tmp": "r32float",
     "ao_blurred": "r32float",
     "color": "rgba8unorm",
@@ -44,15 +48,24 @@ class FramePlan:
     falloff: str
     method: str = "psrao"
     march: str = "linear"  # psrao's march (settings.MARCHES)
+    accumulate: bool = False  # a running mean of the AO over frames (settings.accumulate > 1)
+    smooth: bool = False  # the triangle pass writes interpolated vertex normals
+
+    @property
+    def ao_raw(self) -> str:
+        """The AO before the blur: one frame's, or the running mean of several."""
+        return "ao_mean" if self.accumulate else "ao"
 
     @property
     def ao_final(self) -> str:
-        return "ao_blurred" if self.blur else "ao"
+        return "ao_blurred" if self.blur else self.ao_raw
 
     def pass_names(self) -> list[str]:
         names = ["triangle", "surface"]
         if self.ao:
             names.append("ao")
+        if self.accumulate:
+            names.append("accumulate")
         if self.blur:
             names += ["blur_x", "blur_y"]
         if self.composite:
@@ -60,11 +73,13 @@ class FramePlan:
         return names
 
     def textures(self) -> list[str]:
-        from .passes.triangle import TARGETS
+        from .passes.triangle import targets
 
-        names = ["depth", *(n for n, _ in TARGETS[self.storage]), "position", "normal"]
+        names = ["depth", *(n for n, _ in targets(self.storage, self.smooth)), "position", "normal"]
         if self.ao:
             names.append("ao")
+        if self.accumulate:
+            names += ["ao_sum", "ao_mean"]
         if self.blur:
             names += ["ao_tmp", "ao_blurred"]
         if self.composite:
@@ -72,15 +87,16 @@ class FramePlan:
         return names
 
 
-def pass_writes(name: str, storage: str) -> tuple[str, ...]:
+def pass_writes(name: str, storage: str, smooth: bool = False) -> tuple[str, ...]:
     """The textures a pass writes (see the table in passes/__init__.py)."""
-    from .passes.triangle import TARGETS
+    from .passes.triangle import targets
 
     if name == "triangle":
-        return ("depth", *(n for n, _ in TARGETS[storage]))
+        return ("depth", *(n for n, _ in targets(storage, smooth)))
     return {
         "surface": ("position", "normal"),
         "ao": ("ao",),
+        "accumulate": ("ao_sum", "ao_mean"),
         "blur_x": ("ao_tmp",),
         "blur_y": ("ao_blurred",),
         "composite": ("color",),
@@ -104,16 +120,22 @@ def make_plan(
     blur = ao and "blur" in effects and settings.blur
     # Without AO the triangle storage is only a visibility buffer (4 bytes/pixel).
     storage = settings.storage if "ao" in effects else "triangle-id"
+    shading = "shading" in effects
+    # Smooth normals feed the final picture's Lambert term (and their export); written
+    # for every image, whatever the view, so a view change re-runs only the composite.
+    smooth = shading and (image or "shading_normal" in outputs)
     return FramePlan(
         size=(settings.width, settings.height),
         storage=storage,
         primitive_index=primitive_index,
         ao=ao,
         blur=blur,
-        shading="shading" in effects,
+        shading=shading,
         composite=image,
         view=view,
         falloff=settings.falloff,
         method=settings.method,
         march=settings.march,
+        accumulate=ao and settings.accumulate > 1,
+        smooth=smooth,
     )

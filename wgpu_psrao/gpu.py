@@ -19,6 +19,7 @@ FORMAT_BYTES = {
     "r32uint": 4,
     "r32float": 4,
     "rgba8unorm": 4,
+    "rgba16float": 8,
     "rgba32uint": 16,
     "rgba32float": 16,
 }

@@ -4,6 +4,14 @@ Resources are created for what the frame plan lists and kept across frames;
 pipelines are cached by a key of what changes shader code; a pass re-runs only
 when an input it depends on changed (its signature), so moving an AO slider
 re-runs AO and what follows, and a view change only the composite.
+
+With ``accumulate`` N > 1 each render adds one more AO frame to a running mean
+(the accumulate pass), until N frames are in it; a change of anything the AO
+depends on starts the mean again. A frame is submitted either as one command
+buffer (``submit="frame"``: timed by GPU timestamps where the device's are
+trusted, timestamps.py) or one submission per pass, each waited for and timed
+on the wall clock (``submit="pass"``: ``--frames`` and the bench). ``"auto"``
+is "frame" where timestamps are trusted, else "pass".
 """
 
 from __future__ import annotations
@@ -17,12 +25,22 @@ from .camera import Camera
 from .errors import DeviceError, InputError, culprit
 from .frame import TEXTURES, FramePlan, make_plan, pass_writes
 from .gpu import FORMAT_BYTES, GpuContext, ResourceTracker, get_context
-from .passes import AO_PASSES, BlurPass, CompositePass, Pass, SurfacePass, TrianglePass
+from .passes import (
+    AO_PASSES,
+    AccumulatePass,
+    BlurPass,
+    CompositePass,
+    Pass,
+    SurfacePass,
+    TrianglePass,
+)
 from .passes.base import layout_entry
 from .scene import Scene
 from .settings import Settings
 from .shaders import compile_shader
 from .structs import FRAME_PARAMS
+
+SUBMIT_MODES = ("auto", "frame", "pass")
 
 
 @dataclass
@@ -31,13 +49,18 @@ class FrameResult:
 
     plan: FramePlan
     passes: list[str]
-    timings_ms: dict[str, float]  # per pass that ran (GPU timestamps when offered)
-    wall_ms: dict[str, float]  # per pass: submit + wait on the CPU clock
+    timings_ms: dict[str, float]  # per pass that ran (GPU timestamps when trusted)
+    wall_ms: dict[str, float]  # per pass: submit + wait on the CPU clock (submission "pass")
     frame_ms: float  # whole render() call on the CPU clock
+    # "wall" (per pass, CPU clock), "timestamp" (GPU) or "frame" (one submission on a
+    # device whose timestamps are not trusted: no per-pass times, only queue_ms)
     timing_method: str
     gpu_memory_bytes: dict[str, int] = field(default_factory=dict)
     spread_ms: dict[str, tuple[float, float]] | None = None  # set when aggregated
     frame_count: int = 1
+    submission: str = "pass"  # "pass": one submission per pass; "frame": one per frame
+    queue_ms: float = 0.0  # submit + wait of the frame's submissions, CPU clock
+    accumulated: int = 0  # frames in the AO mean after this render (0: no AO)
 
 
 class Renderer:
@@ -49,7 +72,14 @@ class Renderer:
         self.res = ResourceTracker(self.device)
         self.passes: dict[str, Pass] = {
             p.name: p
-            for p in (TrianglePass(), SurfacePass(), BlurPass(0), BlurPass(1), CompositePass())
+            for p in (
+                TrianglePass(),
+                SurfacePass(),
+                AccumulatePass(),
+                BlurPass(0),
+                BlurPass(1),
+                CompositePass(),
+            )
         }
         self.ao_passes: dict[str, Pass] = {name: cls() for name, cls in AO_PASSES.items()}
         self._modules: dict[tuple, object] = {}
@@ -105,8 +135,10 @@ class Renderer:
         self._signatures.clear()
 
     def invalidate(self) -> None:
-        """Make the next render re-run every pass (for timing whole frames)."""
+        """Make the next render re-run every pass (for timing whole frames); an
+        accumulation starts again."""
         self._signatures.clear()
+        self._accumulation = None
 
     def set_camera(self, camera: Camera) -> None:
         self.camera = camera.validate()
@@ -193,6 +225,7 @@ class Renderer:
         u["blur_depth_sigma"] = settings.blur_depth_sigma
         u["blur_normal_power"] = settings.blur_normal_power
         u["ambient"] = settings.ambient
+        u["frame_index"] = getattr(self, "_frame_index", 0)
         return u
 
     # ------------------------------------------------------- pipelines & c.
@@ -263,7 +296,9 @@ class Renderer:
                 self._bind_groups.clear()
                 # a new texture holds nothing yet: the pass that writes it must run
                 for writer in [
-                    p for p in plan.pass_names() if name in pass_writes(p, plan.storage)
+                    p
+                    for p in plan.pass_names()
+                    if name in pass_writes(p, plan.storage, plan.smooth)
                 ]:
                     self._signatures.pop(writer, None)
 
@@ -288,12 +323,20 @@ class Renderer:
         settings: Settings | None = None,
         camera: Camera | None = None,
         outputs: tuple[str, ...] = ("image",),
+        submit: str = "auto",
     ) -> FrameResult:
-        """Render one frame, re-running only the passes whose inputs changed."""
+        """Render one frame, re-running only the passes whose inputs changed.
+
+        ``submit``: "frame" (all passes in one command buffer), "pass" (one
+        submission per pass, each timed on the wall clock) or "auto" ("frame"
+        where the device's timestamps are trusted, else "pass").
+        """
         import wgpu
 
+        if submit not in SUBMIT_MODES:
+            raise culprit("submit", f"must be one of {', '.join(SUBMIT_MODES)} (got {submit!r})")
         try:
-            return self._render(settings, camera, outputs)
+            return self._render(settings, camera, outputs, submit)
         except wgpu.GPUError as e:
             text = " ".join(
                 x.strip() for x in str(e).split("Caused by:")[-1].splitlines() if x.strip()
@@ -305,7 +348,7 @@ class Renderer:
                 ) from None
             raise DeviceError(f"GPU validation error: {text[:300]}") from None
 
-    def _render(self, settings, camera, outputs) -> FrameResult:
+    def _render(self, settings, camera, outputs, submit="auto") -> FrameResult:
         t_start = time.perf_counter()
         if settings is not None:
             self.settings = settings.validate()
@@ -315,21 +358,30 @@ class Renderer:
         plan = self.plan(s, outputs)
         self._ensure_textures(plan)
         self._upload_positions()
-        params = self.frame_params(s).tobytes()
-        if params != self._uniform_bytes:
-            self.device.queue.write_buffer(self.res.get("frame"), 0, params)
-            self._uniform_bytes = params
 
         # A pass's signature holds what it reads: its stage's settings and its
         # upstream pass's signature, so a change re-runs the pass and all after it.
         sigs: dict[str, tuple] = {}
         upstream: tuple = ()
+        frame_index = 0
         for name in plan.pass_names():
-            upstream = sigs[name] = self._signature(name, plan, s, upstream)
+            sig = self._signature(name, plan, s, upstream)
+            if name == "ao" and plan.accumulate:
+                frame_index = self._accumulation_frame(sig, s.accumulate)
+                sig = (sig, frame_index)  # each accumulation frame is a new AO frame
+            upstream = sigs[name] = sig
+        self._frame_index = frame_index
+        params = self.frame_params(s).tobytes()
+        if params != self._uniform_bytes:
+            self.device.queue.write_buffer(self.res.get("frame"), 0, params)
+            self._uniform_bytes = params
         to_run = [name for name in plan.pass_names() if self._signatures.get(name) != sigs[name]]
-        timings, wall, method = self._run(plan, to_run)
+        timings, wall, method, mode, queue_ms = self._run(plan, to_run, submit)
         for name in to_run:
             self._signatures[name] = sigs[name]
+        if plan.accumulate and "accumulate" in to_run:
+            self._accumulation = (self._accumulation[0], frame_index + 1)
+        self.last_plan = plan
         return FrameResult(
             plan=plan,
             passes=to_run,
@@ -338,7 +390,32 @@ class Renderer:
             frame_ms=(time.perf_counter() - t_start) * 1e3,
             timing_method=method,
             gpu_memory_bytes=self.res.bytes(),
+            submission=mode,
+            queue_ms=queue_ms,
+            accumulated=self.accumulated(plan),
         )
+
+    def _accumulation_frame(self, ao_signature: tuple, cap: int) -> int:
+        """The accumulation frame this render's AO is: the number of frames already in
+        the running mean, which starts again (0) when what the AO depends on changed
+        (its signature, or a re-created sum texture) or the cap fell below it."""
+        key = (ao_signature, self.res.generation("ao_sum"), self.res.generation("ao_mean"))
+        state = getattr(self, "_accumulation", None)
+        if state is None or state[0] != key or state[1] > cap:
+            state = self._accumulation = (key, 0)
+        # at the cap the last frame's signature repeats: nothing re-runs
+        return min(state[1], cap - 1)
+
+    def accumulated(self, plan: FramePlan | None = None) -> int:
+        """Frames in the AO the renderer holds: the running mean's count with
+        accumulation, 1 for a single AO frame, 0 without AO."""
+        plan = plan or getattr(self, "last_plan", None)
+        if plan is None or not plan.ao:
+            return 0
+        if not plan.accumulate:
+            return 1
+        state = getattr(self, "_accumulation", None)
+        return state[1] if state else 0
 
     def _signature(self, name: str, plan: FramePlan, s: Settings, upstream: tuple) -> tuple:
         stage = self.pass_for(name, plan).stage
@@ -354,6 +431,9 @@ class Renderer:
             )
         if name == "composite":
             return (upstream, s.stage_key(stage), plan, self.scene.light_dir)
+        if name == "accumulate":
+            # not the cap: raising it continues the mean, the AO's signature counts frames
+            return (upstream,)
         return (upstream, s.stage_key(stage), plan.storage)
 
     def pass_for(self, name: str, plan: FramePlan) -> Pass:
@@ -365,9 +445,69 @@ class Renderer:
         # signature mismatch); mapping a tiny buffer waits for the queue as well.
         self.device.queue.read_buffer(self.res.get("sync"), 0, 16)
 
-    def _run(self, plan: FramePlan, names: list[str]) -> tuple[dict, dict, str]:
+    def timestamps_trusted(self) -> bool | None:
+        """Whether this device's timestamps are trusted: None until its first frame
+        submitted pass by pass was checked (timestamps.py), False without them."""
+        from .timestamps import verdict
+
+        return verdict(self.ctx)
+
+    def _run(self, plan: FramePlan, names: list[str], submit: str = "pass"):
+        """Encode and submit ``names``: (timings, wall, timing method, submission, queue ms)."""
+        if not names:
+            return {}, {}, "wall", "pass", 0.0
+        trusted = self.timestamps_trusted()
+        mode = submit if submit != "auto" else ("frame" if trusted else "pass")
+        if mode == "frame":
+            return self._run_frame(plan, names, bool(trusted))
+        timings, wall, method = self._run_passes(plan, names, trusted)
+        return timings, wall, method, "pass", sum(wall.values())
+
+    def _run_frame(self, plan: FramePlan, names: list[str], trusted: bool):
+        """Every pass in one command buffer, one submission, one wait."""
+        import wgpu
+
+        use_ts = self.ctx.has_timestamps and len(names) <= 8  # 16 queries
+        enc = self.device.create_command_encoder(label="psrao:frame")
+        for i, name in enumerate(names):
+            tw = None
+            if use_ts:
+                tw = {
+                    "query_set": self._query_set,
+                    "beginning_of_pass_write_index": 2 * i,
+                    "end_of_pass_write_index": 2 * i + 1,
+                }
+            p = self.pass_for(name, plan)
+            p.prepare(self, plan)
+            _device_call(lambda enc=enc, tw=tw, p=p: p.encode(self, plan, enc, tw), name)
+        if use_ts:
+            if "timestamps_read" not in self.res:  # a resize releases it
+                self.res.buffer("timestamps_read", 16 * 8, _usage("MAP_READ", "COPY_DST"))
+            readback = self.res.get("timestamps_read")
+            enc.resolve_query_set(self._query_set, 0, 2 * len(names), self.res.get("timestamps"), 0)
+            enc.copy_buffer_to_buffer(self.res.get("timestamps"), 0, readback, 0, 16 * 8)
+        cmd = _device_call(enc.finish, "frame")
+        t0 = time.perf_counter()
+        self.device.queue.submit([cmd])
+        if use_ts:
+            readback.map_sync(wgpu.MapMode.READ)
+            ticks = np.frombuffer(readback.read_mapped(), dtype=np.uint64).copy()
+            readback.unmap()
+        else:
+            self._wait_idle()
+        queue_ms = (time.perf_counter() - t0) * 1e3
+        if not use_ts:
+            return {}, {}, "frame", "frame", queue_ms
+        stamps = _durations_ms(ticks, names)
+        self.last_timestamps_ms = stamps
+        if not trusted:
+            return {}, {}, "frame", "frame", queue_ms
+        return stamps, {}, "timestamp", "frame", queue_ms
+
+    def _run_passes(self, plan: FramePlan, names: list[str], trusted: bool):
+        """One submission per pass, each waited for: per-pass wall-clock times."""
         q = self.device.queue
-        use_ts = self.ctx.has_timestamps and names
+        use_ts = self.ctx.has_timestamps and names and len(names) <= 8
         wall: dict[str, float] = {}
         for i, name in enumerate(names):
             enc = self.device.create_command_encoder(label=f"psrao:{name}")
@@ -392,16 +532,14 @@ class Renderer:
         enc.resolve_query_set(self._query_set, 0, 2 * len(names), self.res.get("timestamps"), 0)
         q.submit([enc.finish()])
         ticks = np.frombuffer(q.read_buffer(self.res.get("timestamps")), dtype=np.uint64)
-        # wgpu-py has no wrapper for the timestamp period; it is 1 ns on lavapipe and
-        # on the Vulkan drivers measured.
-        stamps = {
-            name: float(max(int(ticks[2 * i + 1]) - int(ticks[2 * i]), 0)) / 1e6
-            for i, name in enumerate(names)
-        }
+        stamps = _durations_ms(ticks, names)
         self.last_timestamps_ms = stamps
-        if self.ctx.summary()["adapter_type"] == "CPU":
-            # lavapipe's timestamps were measured to miss most of a pass's work
-            # (0.007 ms for an AO pass whose submit+wait took 527 ms): use the wall clock.
+        if trusted is None:
+            from .timestamps import check_frame
+
+            trusted = check_frame(self.ctx, stamps, wall).trusted
+        if not trusted:
+            # e.g. lavapipe's leave out the driver's own work at dispatch (timestamps.py)
             return dict(wall), wall, "wall"
         return stamps, wall, "timestamp"
 
@@ -419,6 +557,7 @@ class Renderer:
             "r32uint": (np.uint32, 1),
             "r32float": (np.float32, 1),
             "rgba8unorm": (np.uint8, 4),
+            "rgba16float": (np.float16, 4),
             "rgba32uint": (np.uint32, 4),
             "rgba32float": (np.float32, 4),
         }[fmt]
@@ -429,7 +568,26 @@ class Renderer:
         return self.read_texture("color")
 
     def ao(self, blurred: bool = False) -> np.ndarray:
-        return self.read_texture("ao_blurred" if blurred else "ao").copy()
+        """The AO before the blur (the accumulated mean where the last frame
+        accumulated), or after it."""
+        plan = getattr(self, "last_plan", None)
+        raw = plan.ao_raw if plan is not None else "ao"
+        return self.read_texture("ao_blurred" if blurred else raw).copy()
+
+    def shading_normal(self) -> np.ndarray:
+        """(H, W, 3) float32: the unit interpolated vertex normal the final picture is
+        shaded with, on the camera's side of the geometric normal (0 where masked out)."""
+        sn = self.read_texture("shading_normal")[..., :3].astype(np.float32)
+        nrm = self.read_texture("normal")
+        pos = self.read_texture("position")
+        geo = nrm[..., :3]
+        mask = pos[..., 3] > 0.5
+        length = np.linalg.norm(sn, axis=-1, keepdims=True)
+        ok = mask & (length[..., 0] > 0.5)
+        out = np.where(ok[..., None], sn / np.where(length > 0, length, 1.0), geo)
+        out = np.where((np.sum(out * geo, axis=-1) < 0)[..., None], -out, out)
+        out[~mask] = 0.0
+        return out.astype(np.float32)
 
     def surface(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """mask (H, W) bool, world position (H, W, 3) float32, unit normal (H, W, 3) float32."""
@@ -466,10 +624,20 @@ def _texture_usage(fmt: str) -> int:
     u = wgpu.TextureUsage
     if fmt == "depth32float":
         return u.RENDER_ATTACHMENT
-    if fmt in ("rgba32uint", "r32uint") or fmt == "rgba32float":
+    if fmt in ("rgba32uint", "r32uint", "rgba16float") or fmt == "rgba32float":
         # triangle storage is a render target; surface textures are storage-written
         return u.RENDER_ATTACHMENT | u.STORAGE_BINDING | u.TEXTURE_BINDING | u.COPY_SRC
     return u.STORAGE_BINDING | u.TEXTURE_BINDING | u.COPY_SRC
+
+
+def _durations_ms(ticks: np.ndarray, names: list[str]) -> dict[str, float]:
+    # wgpu-py has no wrapper for the timestamp period: ticks are read as ns (true on
+    # lavapipe and the Vulkan drivers measured; the device check in timestamps.py
+    # fails where they are not)
+    return {
+        name: float(max(int(ticks[2 * i + 1]) - int(ticks[2 * i]), 0)) / 1e6
+        for i, name in enumerate(names)
+    }
 
 
 def _device_call(fn, what: str):

@@ -40,6 +40,9 @@ class Mesh:
     name: str
     positions: np.ndarray  # (V, 3) float64, world space
     indices: np.ndarray  # (T, 3) uint32
+    # (V, 3) float64 world-space vertex normals the file stores, else None (then the
+    # shading normals are smoothed by angle: normals.py); the final picture's only
+    normals: np.ndarray | None = None
 
     @property
     def triangle_count(self) -> int:
@@ -200,11 +203,22 @@ def _parse_mesh(m: dict, where: str, base_dir: Path) -> Mesh:
     if not isinstance(name, str):
         raise culprit(f"{where}.name", "must be a string")
     positions = _transform(mesh.positions, m, where)
-    return Mesh(name, positions, mesh.indices)
+    normals = None
+    if mesh.normals is not None:
+        # normals transform by the inverse transpose of the linear part: R diag(1/s)
+        s, rot, _ = _transform_parts(m, where)
+        normals = (mesh.normals / s) @ rot.T
+    return Mesh(name, positions, mesh.indices, normals)
 
 
 def _transform(pos: np.ndarray, m: dict, where: str) -> np.ndarray:
     """scale, then rotate (about x, then y, then z; degrees), then translate; in float64."""
+    s, rot, t = _transform_parts(m, where)
+    return (pos * s) @ rot.T + t
+
+
+def _transform_parts(m: dict, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The scale (3,), rotation (3, 3) and translation (3,) of a [[mesh]] entry."""
     scale = m.get("scale", 1.0)
     if isinstance(scale, int | float) and not isinstance(scale, bool):
         s = np.full(3, float(scale))
@@ -225,7 +239,7 @@ def _transform(pos: np.ndarray, m: dict, where: str) -> np.ndarray:
     rot_y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     rot_z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
     t = _vec3(m.get("translate", [0, 0, 0]), f"{where}.translate")
-    return (pos * s) @ (rot_z @ rot_y @ rot_x).T + t
+    return s, rot_z @ rot_y @ rot_x, t
 
 
 def _make_primitive(kind: str, p: dict, where: str) -> Mesh:
@@ -315,9 +329,7 @@ def _load_mesh_file(path: Path, where: str) -> Mesh:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            tm = trimesh.load(str(path), force="mesh", process=False)
-        vertices = np.asarray(tm.vertices, dtype=np.float64)
-        faces = np.asarray(tm.faces)
+            vertices, faces, normals = _read_trimesh(trimesh, path)
     except Exception as e:  # trimesh raises many types on malformed files
         text = str(e).splitlines()[0][:160] if str(e) else type(e).__name__
         if "out of bounds" in text:
@@ -325,7 +337,42 @@ def _load_mesh_file(path: Path, where: str) -> Mesh:
         raise culprit(
             where, f"cannot parse mesh: truncated or not a {path.suffix} file ({text})"
         ) from None
-    return _checked_mesh(path.stem, vertices, faces, where)
+    mesh = _checked_mesh(path.stem, vertices, faces, where)
+    if normals is not None and normals.shape == vertices.shape and np.isfinite(normals).all():
+        mesh.normals = normals
+    return mesh
+
+
+def _read_trimesh(trimesh, path: Path):
+    """Vertices, faces and the file's vertex normals (None where it has none) of every
+    mesh in the file, with the file's node transforms applied, as one mesh (what
+    ``trimesh.load(force="mesh")`` gives, which drops the normals)."""
+    loaded = trimesh.load_scene(str(path), process=False)
+    verts, faces, normals, base = [], [], [], 0
+    for node in loaded.graph.nodes_geometry:
+        transform, name = loaded.graph[node]
+        g = loaded.geometry.get(name)
+        if not isinstance(g, trimesh.Trimesh):
+            continue
+        t = np.asarray(transform, dtype=np.float64)
+        v = np.asarray(g.vertices, dtype=np.float64)
+        if not np.array_equal(t, np.eye(4)):
+            with np.errstate(all="ignore"):  # a NaN vertex is reported by _checked_mesh
+                v = v @ t[:3, :3].T + t[:3, 3]
+        verts.append(v)
+        faces.append(np.asarray(g.faces, dtype=np.int64) + base)
+        base += v.shape[0]
+        # trimesh keeps loaded normals in its cache ("vertex_normals"); reading the
+        # property instead would compute some for files that have none
+        n = g._cache.cache.get("vertex_normals") if "vertex_normals" in g._cache else None
+        if n is not None:
+            with np.errstate(all="ignore"):
+                n = np.asarray(n, np.float64) @ np.linalg.inv(t[:3, :3])
+        normals.append(n)
+    if not verts:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64), None
+    has = all(n is not None and n.shape == v.shape for n, v in zip(normals, verts, strict=True))
+    return np.concatenate(verts), np.concatenate(faces), np.concatenate(normals) if has else None
 
 
 def _precheck_mesh_bytes(raw: bytes, suffix: str, where: str) -> None:

@@ -25,7 +25,7 @@ METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 
 # Stages in frame order; a setting invalidates its stage and every later one.
-STAGES = ("triangle", "surface", "ao", "blur", "composite")
+STAGES = ("triangle", "surface", "ao", "accumulate", "blur", "composite")
 
 
 def setting(
@@ -98,6 +98,16 @@ class Settings:
         "quadratic 1 - (t/R)^2",
     )
     seed: int = setting(0, lo=0, hi=2**32 - 1, stage="ao", help="seed of the per-pixel noise")
+    accumulate: int = setting(
+        1,
+        lo=1,
+        hi=4096,
+        units="frames",
+        stage="accumulate",
+        help="average the AO of N frames before the blur (psrao continues each pixel's "
+        "rotated direction sequence, so N frames of S samples are N*S directions; the peers "
+        "draw new noise per frame); render: N frames, the GUI: the cap of its running mean",
+    )
     blur: bool = setting(True, stage="blur", help="depth- and normal-aware blur of the AO")
     blur_radius: int = setting(4, lo=1, hi=32, units="px", stage="blur", help="blur half-width")
     blur_depth_sigma: float = setting(

@@ -101,7 +101,7 @@ FRAME_PARAMS = StructSpec(
         ("blur_depth_sigma", "f32", "blur: relative depth difference tolerated"),
         ("blur_normal_power", "f32", "blur: exponent on the normal agreement"),
         ("ambient", "f32", "composite: ambient share of the shading"),
-        ("pad0", "f32", ""),
+        ("frame_index", "u32", "accumulation: frames already in the running AO mean"),
     ),
 )
 

@@ -56,9 +56,13 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
     let samples = max(ps_frame_counts.samples, 1u);
     let steps = max(ps_frame_counts.steps, 1u);
+    // Accumulation frame k continues this pixel's sequence at k * N with the same
+    // rotation: K frames of N directions are the first K * N of one frame's.
+    let first = ps_frame_counts.frame_index * samples;
     var occlusion = 0.0;
     for (var i = 0u; i < samples; i++) {
-        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        let j = first + i;
+        let w = basis * ps_cosine_hemisphere(ps_r2(j, shift));
         // March segment o -> o + R w, clipped to the near plane: points behind the
         // eye do not project.
         var reach = r;
@@ -74,7 +78,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         // Never more steps than texels on the segment: extra ones would refetch.
         let len_px = length(s1 - s0);
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
-        let jitter = ps_unit(ps_pcg(h + i * 0x68bc21ebu));
+        let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
         var last_id = own_id;
         for (var k = 0u; k < n_steps; k++) {
             let f = (f32(k) + jitter) / f32(n_steps);

@@ -1,5 +1,6 @@
 // Composite pass (compute): the picture. "final" is the AO times a simple
-// diffuse shading (ambient + Lambert); the debug views show one
+// diffuse shading (ambient + Lambert, with the interpolated vertex normal of the
+// triangle pass where SMOOTH, else the geometric one); the debug views show one
 // buffer each. Only what the view reads is bound (defines, not branches).
 //! include "lib_frame.wgsl"
 //! include "lib_sampling.wgsl"
@@ -9,6 +10,9 @@
 
 //!if READS_NORMAL
 @group(0) @binding(21) var in_normal: texture_2d<f32>;
+//!endif
+//!if SMOOTH
+@group(0) @binding(22) var in_shading_normal: texture_2d<f32>;
 //!endif
 //!if READS_AO
 @group(0) @binding(33) var in_ao: texture_2d<f32>;
@@ -38,7 +42,15 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if VIEW_FINAL
     if (covered) {
 //!if SHADING
+//!if SMOOTH
+        // The shading normal on the camera's side of the surface, as the geometric
+        // normal is (a two-sided surface seen from behind flips both).
+        let sn = textureLoad(in_shading_normal, texel, 0).xyz;
+        let ns = select(nz.xyz, select(sn, -sn, dot(sn, nz.xyz) < 0.0), dot(sn, sn) > 0.5);
+        let lambert = max(dot(ns, ps_frame.light_dir.xyz), 0.0);
+//!else
         let lambert = max(dot(nz.xyz, ps_frame.light_dir.xyz), 0.0);
+//!endif
         var shade = ps_frame.ambient + (1.0 - ps_frame.ambient) * lambert;
 //!else
         var shade = 1.0;

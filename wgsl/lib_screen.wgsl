@@ -47,9 +47,13 @@ fn ps_ss_surface_depth_along(q: vec3f, texel: vec2i) -> f32 {
     return sn.w;
 }
 
-// Per-pixel noise shared by the peers: a hash of the pixel and the seed.
+// Per-pixel noise shared by the peers: a hash of the pixel and the seed. Frame k
+// > 0 of an accumulation hashes the seed with k, so frames are decorrelated (a
+// single frame, k = 0, is unchanged).
 fn ps_ss_noise(gid: vec2u) -> u32 {
-    return ps_hash3(gid.x, gid.y, ps_frame.seed);
+    let k = ps_frame.frame_index;
+    let seed = select(ps_frame.seed, ps_pcg(ps_frame.seed ^ ps_pcg(k)), k > 0u);
+    return ps_hash3(gid.x, gid.y, seed);
 }
 
 // The surface point seen through the continuous pixel position `px`, taken on

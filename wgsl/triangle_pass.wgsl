@@ -2,11 +2,28 @@
 // fragment stage knows its triangle by @builtin(primitive_index) (WGSL has no
 // geometry shader, which the thesis used to hand the three vertices to the
 // fragment stage), fetches the three vertices and writes the triangle storage.
+// With SMOOTH it also writes the interpolated corner normals (normals.py), the
+// shading normal of the final picture's Lambert term only.
 //! include "lib_frame.wgsl"
 //! include "lib_mesh.wgsl"
 //! include "lib_pack.wgsl"
 //!if PRIMITIVE_INDEX
 enable primitive_index;
+//!endif
+
+//!if SMOOTH
+// One octahedral-encoded unit normal per triangle corner (vertex_index order).
+@group(0) @binding(4) var<storage, read> ps_corner_normals: array<u32>;
+
+// Octahedral map back to the sphere (Cigolle et al. 2014, JCGT 3(2)).
+fn ps_oct_decode(word: u32) -> vec3f {
+    let p = unpack2x16snorm(word);
+    var n = vec3f(p, 1.0 - abs(p.x) - abs(p.y));
+    let t = max(-n.z, 0.0);
+    n.x += select(t, -t, n.x >= 0.0);
+    n.y += select(t, -t, n.y >= 0.0);
+    return normalize(n);
+}
 //!endif
 
 struct VsOut {
@@ -15,6 +32,9 @@ struct VsOut {
     // Fallback without the primitive-index feature: a non-indexed draw gives the
     // same id as vertex_index / 3, passed on flat.
     @location(0) @interpolate(flat) tri: u32,
+//!endif
+//!if SMOOTH
+    @location(1) normal: vec3f,
 //!endif
 }
 
@@ -29,6 +49,12 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> VsOut {
 //!if !PRIMITIVE_INDEX
     out.tri = vi / 3u;
 //!endif
+//!if SMOOTH
+    out.normal = vec3f(0.0, 0.0, 1.0);
+    if (vi < arrayLength(&ps_corner_normals)) {
+        out.normal = ps_oct_decode(ps_corner_normals[vi]);
+    }
+//!endif
     return out;
 }
 
@@ -39,7 +65,18 @@ struct FsIn {
 //!else
     @location(0) @interpolate(flat) tri: u32,
 //!endif
+//!if SMOOTH
+    @location(1) normal: vec3f,
+//!endif
 }
+
+//!if SMOOTH
+// The interpolated corner normal, renormalized (w = 1: written).
+fn shading_normal(f: FsIn) -> vec4f {
+    let len = length(f.normal);
+    return vec4f(select(vec3f(0.0, 0.0, 1.0), f.normal / len, len > 0.0), 1.0);
+}
+//!endif
 
 fn triangle_index(f: FsIn) -> u32 {
 //!if PRIMITIVE_INDEX
@@ -50,18 +87,30 @@ fn triangle_index(f: FsIn) -> u32 {
 }
 
 //!if STORAGE_PACKED
+struct PackedOut {
+    @location(0) words: vec4u,
+//!if SMOOTH
+    @location(1) shading: vec4f,
+//!endif
+}
+
 @fragment
-fn fs_main(f: FsIn) -> @location(0) vec4u {
+fn fs_main(f: FsIn) -> PackedOut {
     let tri = ps_mesh_triangle(triangle_index(f));
     let lo = ps_frame.box_min.xyz;
     let inv = ps_frame.box_inv_extent.xyz;
     let bits = ps_frame.bits.xyz;
-    return vec4u(
+    var out: PackedOut;
+    out.words = vec4u(
         ps_pack_vertex(tri.v0, lo, inv, bits),
         ps_pack_vertex(tri.v1, lo, inv, bits),
         ps_pack_vertex(tri.v2, lo, inv, bits),
         tri.id,
     );
+//!if SMOOTH
+    out.shading = shading_normal(f);
+//!endif
+    return out;
 }
 //!endif
 
@@ -71,18 +120,41 @@ struct FloatOut {
     @location(1) v1: vec4f,
     @location(2) v2: vec4f,
     @location(3) id: u32,
+//!if SMOOTH
+    @location(4) shading: vec4f,
+//!endif
 }
 
 @fragment
 fn fs_main(f: FsIn) -> FloatOut {
     let tri = ps_mesh_triangle(triangle_index(f));
-    return FloatOut(vec4f(tri.v0, 1.0), vec4f(tri.v1, 1.0), vec4f(tri.v2, 1.0), tri.id);
+    var out: FloatOut;
+    out.v0 = vec4f(tri.v0, 1.0);
+    out.v1 = vec4f(tri.v1, 1.0);
+    out.v2 = vec4f(tri.v2, 1.0);
+    out.id = tri.id;
+//!if SMOOTH
+    out.shading = shading_normal(f);
+//!endif
+    return out;
 }
 //!endif
 
 //!if STORAGE_TRIANGLE_ID
+struct IdOut {
+    @location(0) id: u32,
+//!if SMOOTH
+    @location(1) shading: vec4f,
+//!endif
+}
+
 @fragment
-fn fs_main(f: FsIn) -> @location(0) u32 {
-    return triangle_index(f) + 1u;
+fn fs_main(f: FsIn) -> IdOut {
+    var out: IdOut;
+    out.id = triangle_index(f) + 1u;
+//!if SMOOTH
+    out.shading = shading_normal(f);
+//!endif
+    return out;
 }
 //!endif

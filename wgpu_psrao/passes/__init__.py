@@ -5,14 +5,19 @@
 | triangle  | raster  | frame, positions, indices               | triangle storage, depth |
 | surface   | compute | frame, triangle storage (+ mesh)        | position, normal        |
 | ao        | compute | frame, position, normal, triangle stor. | ao                      |
-| blur_x/y  | compute | frame, normal, ao / ao_tmp              | ao_tmp / ao_blurred     |
+| accumulate| compute | frame, ao, ao_sum                       | ao_sum, ao_mean         |
+| blur_x/y  | compute | frame, normal, ao (ao_mean) / ao_tmp    | ao_tmp / ao_blurred     |
 | composite | compute | frame, what its view reads              | color                   |
+
+The triangle pass also writes shading_normal (rgba16float) when the final picture
+is shaded smoothly (FramePlan.smooth), from the corner_normals buffer.
 
 Triangle storage per mode: packed -> tri_packed (rgba32uint); float -> tri_v0..2
 (rgba32float) + tri_id (r32uint); triangle-id -> tri_id (r32uint) and the mesh
 buffers.
 """
 
+from .accumulate import AccumulatePass
 from .base import Binding, Pass, storage_bindings
 from .blur import BlurPass
 from .composite import CompositePass
@@ -35,6 +40,7 @@ AO_PASSES: dict[str, type[Pass]] = {
 
 __all__ = [
     "AO_PASSES",
+    "AccumulatePass",
     "AoPass",
     "Binding",
     "BlurPass",

@@ -14,7 +14,7 @@ if TYPE_CHECKING:
 class Binding:
     index: int
     resource: str
-    kind: str  # uniform | storage_ro | tex_float | tex_uint | store_<format>
+    kind: str  # uniform | storage_ro | tex_float | tex_uint | store_<format> | rw_<format>
 
 
 def storage_bindings(storage: str) -> list[Binding]:
@@ -57,13 +57,16 @@ def layout_entry(b: Binding, visibility: int) -> dict:
     if b.kind in ("tex_float", "tex_uint"):
         sample = "unfilterable-float" if b.kind == "tex_float" else "uint"
         return {"binding": b.index, "visibility": visibility, "texture": {"sample_type": sample}}
-    if b.kind.startswith("store_"):
+    if b.kind.startswith(("store_", "rw_")):
+        write_only = b.kind.startswith("store_")
         return {
             "binding": b.index,
             "visibility": visibility,
             "storage_texture": {
-                "access": wgpu.StorageTextureAccess.write_only,
-                "format": b.kind.removeprefix("store_"),
+                "access": wgpu.StorageTextureAccess.write_only
+                if write_only
+                else wgpu.StorageTextureAccess.read_write,
+                "format": b.kind.split("_", 1)[1],
             },
         }
     raise ValueError(b.kind)

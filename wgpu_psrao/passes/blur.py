@@ -12,13 +12,15 @@ class BlurPass(ComputePass):
     def __init__(self, axis: int) -> None:
         self.axis = axis
         self.name = "blur_x" if axis == 0 else "blur_y"
-        self.src, self.dst = ("ao", "ao_tmp") if axis == 0 else ("ao_tmp", "ao_blurred")
+        self.dst = "ao_tmp" if axis == 0 else "ao_blurred"
 
     def bindings(self, plan):
+        # x reads the AO before the blur: one frame's, or the accumulated mean
+        src = plan.ao_raw if self.axis == 0 else "ao_tmp"
         return [
             FRAME_BINDING,
             Binding(21, "normal", "tex_float"),
-            Binding(31, self.src, "tex_float"),
+            Binding(31, src, "tex_float"),
             Binding(32, self.dst, "store_r32float"),
         ]
 

@@ -17,6 +17,7 @@ class CompositePass(ComputePass):
             "triangles": view == "ids" or view.startswith("vertex"),
             "normal": view in ("final", "ao", "normal", "depth"),
             "ao": plan.ao and view in ("final", "ao"),
+            "shading_normal": plan.smooth and plan.shading and view == "final",
         }
 
     def bindings(self, plan):
@@ -26,6 +27,8 @@ class CompositePass(ComputePass):
             out += storage_bindings(plan.storage)
         if reads["normal"]:
             out.append(Binding(21, "normal", "tex_float"))
+        if reads["shading_normal"]:
+            out.append(Binding(22, "shading_normal", "tex_float"))
         if reads["ao"]:
             out.append(Binding(33, plan.ao_final, "tex_float"))
         return [*out, Binding(40, "color", "store_rgba8unorm")]
@@ -38,6 +41,7 @@ class CompositePass(ComputePass):
             "READS_NORMAL": int(reads["normal"]),
             "READS_AO": int(reads["ao"]),
             "SHADING": int(plan.shading),
+            "SMOOTH": int(reads["shading_normal"]),
             "VIEW_" + ("VERTEX" if view.startswith("vertex") else view.upper()): 1,
         }
         if reads["triangles"]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, MESH_BINDINGS, Pass
+from .base import FRAME_BINDING, MESH_BINDINGS, Binding, Pass
 
 # colour targets of each storage mode: (resource, format)
 TARGETS = {
@@ -15,6 +15,14 @@ TARGETS = {
     ],
     "triangle-id": [("tri_id", "r32uint")],
 }
+# the G-buffer target of smooth shading: interpolated corner normals (normals.py)
+SHADING_TARGET = ("shading_normal", "rgba16float")
+CORNER_NORMALS_BINDING = Binding(4, "corner_normals", "storage_ro")
+
+
+def targets(storage: str, smooth: bool = False) -> list[tuple[str, str]]:
+    """Colour targets of a frame: the storage mode's, then the shading normal."""
+    return [*TARGETS[storage], *([SHADING_TARGET] if smooth else [])]
 
 
 class TrianglePass(Pass):
@@ -22,12 +30,37 @@ class TrianglePass(Pass):
     shader = "triangle_pass.wgsl"
     stage = "triangle"
 
+    def __init__(self) -> None:
+        self._normals = None  # (geometry version, octahedral corner normals)
+
     def bindings(self, plan):
-        return [FRAME_BINDING, *MESH_BINDINGS]
+        return [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
 
     def defines(self, plan):
         mode = plan.storage.upper().replace("-", "_")
-        return {"PRIMITIVE_INDEX": int(plan.primitive_index), f"STORAGE_{mode}": 1}
+        return {
+            "PRIMITIVE_INDEX": int(plan.primitive_index),
+            f"STORAGE_{mode}": 1,
+            "SMOOTH": int(plan.smooth),
+        }
+
+    def prepare(self, r, plan) -> None:
+        """The corner normals buffer, computed once per scene (only for smooth shading)."""
+        if not plan.smooth:
+            return
+        import wgpu
+
+        from ..normals import octahedral_encode, scene_corner_normals
+
+        version = r._geometry_version
+        if self._normals is None or self._normals[0] != version:
+            words = octahedral_encode(scene_corner_normals(r.scene)).reshape(-1)
+            self._normals = (version, words)
+            r.res.release("corner_normals")
+        if "corner_normals" not in r.res:  # also after a resize released it
+            usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+            data = self._normals[1]
+            r.res.buffer("corner_normals", data.nbytes, usage, data=data.tobytes())
 
     def create_pipeline(self, r, plan):
         import wgpu
@@ -50,7 +83,7 @@ class TrianglePass(Pass):
             fragment={
                 "module": module,
                 "entry_point": "fs_main",
-                "targets": [{"format": fmt} for _, fmt in TARGETS[plan.storage]],
+                "targets": [{"format": fmt} for _, fmt in targets(plan.storage, plan.smooth)],
             },
         )
 
@@ -64,7 +97,7 @@ class TrianglePass(Pass):
                 "store_op": "store",
                 "clear_value": (0, 0, 0, 0),
             }
-            for name, _ in TARGETS[plan.storage]
+            for name, _ in targets(plan.storage, plan.smooth)
         ]
         kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
         rp = encoder.begin_render_pass(

@@ -29,6 +29,9 @@ from .views import ERROR_VIEW, ErrorHeatmap, reference_key
 
 WINDOW_SIZE = (1040, 680)
 HISTORY = 120
+# the cap of the running AO mean a GUI session starts with when the settings leave
+# accumulation off (1): a still view converges, a change starts again (docs/gui.md)
+GUI_ACCUMULATE = 16
 SCRIPT_TIMEOUT_S = 300.0  # a scripted run waiting on the reference gives up after this
 
 
@@ -276,7 +279,9 @@ class GuiApp:
             d = check_output_dir(out_dir, "export")
             s = self.render_settings()
             frame = self.renderer.render(
-                settings=s, camera=self.control.camera, outputs=("image", "ao", "surface")
+                settings=s,
+                camera=self.control.camera,
+                outputs=("image", "ao", "surface", "shading_normal"),
             )
             self.stats.add_render(frame)
             files = export_files(self.renderer, frame, s)
@@ -321,8 +326,14 @@ class GuiApp:
         self._dirty = True
 
     # ---------------------------------------------------------------- draw
+    def accumulating(self) -> bool:
+        """Whether the running AO mean has fewer frames than the cap: draw on."""
+        f = self.frame
+        return f is not None and f.plan.accumulate and f.accumulated < self.settings.accumulate
+
     def _render(self) -> None:
-        """Re-render if anything changed; the renderer runs only the passes it must."""
+        """Re-render if anything changed, or add one more frame to the running AO mean
+        while camera and settings stay; the renderer runs only the passes it must."""
         s = self.render_settings()
         cam = self.control.camera
         if (
@@ -330,6 +341,7 @@ class GuiApp:
             and self.frame is not None
             and s == self.renderer.settings
             and cam == self.renderer.camera
+            and not self.accumulating()
         ):
             return
         self._dirty = False
@@ -489,6 +501,8 @@ def run(args: argparse.Namespace) -> int:
     size = _parse_window_size(args.window_size)
     scene = load_scene(args.scene)
     settings = settings_from_args(args, scene.render_settings())
+    if settings.accumulate == 1 and args.accumulate is None:
+        settings = settings.replace(accumulate=GUI_ACCUMULATE)
     try:
         import imgui_bundle  # noqa: F401
         import rendercanvas  # noqa: F401

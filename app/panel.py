@@ -37,6 +37,7 @@ UI_RANGE = {
     "blur_depth_sigma": (1e-3, 1.0),
     "blur_normal_power": (0.0, 64.0),
     "ambient": (0.0, 1.0),
+    "accumulate": (1, 256),
 }
 LOG_SLIDERS = {"radius", "blur_depth_sigma"}
 STORAGE_TEXTURES = ("tri_packed", "tri_v0", "tri_v1", "tri_v2", "tri_id")
@@ -158,8 +159,11 @@ class Inspector:
                 if app.settings.blur:
                     for name in ("blur_radius", "blur_depth_sigma", "blur_normal_power"):
                         self._setting(name, changes)
-                for name in ("seed", "ambient"):
+                for name in ("seed", "accumulate"):
                     self._setting(name, changes)
+                imgui.text(self.accumulation_text())
+                self._record("accumulation")
+                self._setting("ambient", changes)
                 changed, scale = imgui.slider_float(
                     LABELS["resolution_scale"], app.resolution_scale, 0.125, 1.0, "%.3f"
                 )
@@ -180,6 +184,17 @@ class Inspector:
         if chosen is not None:
             app.open_path(str(chosen))
         self._draw_overlay()
+
+    def accumulation_text(self) -> str:
+        """'frames k / cap (k * S directions)' of the running AO mean."""
+        app = self.app
+        f = app.frame
+        cap = app.settings.accumulate
+        if f is None or not f.plan.ao:
+            return "accumulated: no AO in this scene"
+        k = f.accumulated
+        state = "converged" if k >= cap else "accumulating"
+        return f"{state}: {k} / {cap} frames ({k * app.settings.samples} directions)"
 
     def _draw_messages(self) -> None:
         app = self.app
@@ -318,7 +333,8 @@ class Inspector:
             (
                 "export",
                 "dir",
-                "buffers directory: ao.npy, mask.npy, position.npy, normal.npy, meta.json",
+                "buffers directory: ao.npy, mask.npy, position.npy, normal.npy, "
+                "shading_normal.npy, meta.json (what the scene's effects give)",
             ),
             ("settings", "TOML", "settings file; psrao render --settings FILE accepts it"),
         ):
@@ -355,6 +371,9 @@ class Inspector:
             elif hm.stale(app.reference_key()):
                 text += "  [STALE]"
                 color = imgui.get_color_u32(AMBER)
+        f = app.frame
+        if f is not None and f.plan.accumulate:
+            text += f"  {f.accumulated}/{app.settings.accumulate}"
         dl.add_rect_filled(
             imgui.ImVec2(x + 4, y + 4),
             imgui.ImVec2(x + 12 + 7.2 * len(text), y + 24),

@@ -440,3 +440,32 @@ def test_window_under_xvfb_saves_a_screenshot_with_the_panel(xvfb, tmp_path):
     blue = (panel[..., 2] > panel[..., 0] + 60) & (panel[..., 2] > 150)
     assert blue.sum() > 50, "no panel widgets"
     assert view.mean() > 80 and view.std() > 5, "no render in the view area"
+
+
+def test_still_view_accumulates_to_the_cap_and_any_change_starts_again(gui):
+    gui.reset()
+    app = gui.app
+    app.apply({"accumulate": 3})
+    counts, renders = [], []
+    for _ in range(5):
+        gui.draw()
+        counts.append(app.frame.accumulated)
+        renders.append(app.stats.renders)
+    assert counts == [1, 2, 3, 3, 3]  # one more frame per draw, then it holds
+    assert renders[2] == renders[4]  # converged: no more renders
+    assert "converged: 3 / 3 frames (18 directions)" == app.inspector.accumulation_text()
+    mean = app.renderer.ao()
+    assert 0.0 < mean.min() and mean.max() <= 1.0
+    # raising the cap continues the mean; a camera move starts it again
+    app.apply({"accumulate": 4})
+    gui.draw()
+    assert app.frame.accumulated == 4 and app.frame.passes[:2] == ["ao", "accumulate"]
+    gui.send({"event_type": "key_down", "key": "ArrowLeft", "modifiers": ()})
+    assert app.frame.accumulated == 1 and app.frame.passes[0] == "triangle"
+    # a setting the AO depends on starts it again too
+    gui.draw()
+    assert app.frame.accumulated == 2
+    app.apply({"radius": app.settings.radius * 0.8})
+    gui.draw()
+    assert app.frame.accumulated == 1
+    gui.reset()

@@ -20,6 +20,7 @@ FORMAT_BYTES = {
     "r32float": 4,
     "rgba8unorm": 4,
     "rg32float": 8,
+    "rgba16float": 8,
     "rgba32uint": 16,
     "rgba32float": 16,
 }

@@ -103,6 +103,7 @@ FRAME_PARAMS = StructSpec(
         ("blur_normal_power", "f32", "blur: exponent on the normal agreement"),
         ("ambient", "f32", "composite: ambient share of the shading"),
         ("hiz_levels", "u32", "depth pyramid levels (hierarchical march)"),
+        ("frame_index", "u32", "accumulation: frames already in the running AO mean"),
     ),
 )
 

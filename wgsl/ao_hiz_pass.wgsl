@@ -287,11 +287,13 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let samples = max(ps_frame_counts.samples, 1u);
     let cap = max(ps_frame_counts.steps, 1u);
     let levels = ps_frame_counts.hiz_levels;
+    // Accumulation frame k continues the pixel's sequence at k * N (as ao_pass.wgsl).
+    let first = ps_frame_counts.frame_index * samples;
     var occlusion = 0.0;
     var iterations = 0u;
     var cut = 0u;
     for (var i = 0u; i < samples; i++) {
-        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        let w = basis * ps_cosine_hemisphere(ps_r2(first + i, shift));
         var reach = r;
         var clip_e = ps_frame.view_proj * vec4f(o + w * r, 1.0);
         if (clip_e.w < near) {

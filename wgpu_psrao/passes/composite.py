@@ -18,6 +18,7 @@ class CompositePass(ComputePass):
             "normal": view in ("final", "ao", "normal", "depth", "iterations"),
             "ao": plan.ao and view in ("final", "ao"),
             "iterations": view == "iterations",
+            "shading_normal": plan.smooth and plan.shading and view == "final",
         }
 
     def bindings(self, plan):
@@ -27,6 +28,8 @@ class CompositePass(ComputePass):
             out += storage_bindings(plan.storage)
         if reads["normal"]:
             out.append(Binding(21, "normal", "tex_float"))
+        if reads["shading_normal"]:
+            out.append(Binding(22, "shading_normal", "tex_float"))
         if reads["ao"]:
             out.append(Binding(33, plan.ao_final, "tex_float"))
         if reads["iterations"]:
@@ -41,6 +44,7 @@ class CompositePass(ComputePass):
             "READS_NORMAL": int(reads["normal"]),
             "READS_AO": int(reads["ao"]),
             "SHADING": int(plan.shading),
+            "SMOOTH": int(reads["shading_normal"]),
             "VIEW_" + ("VERTEX" if view.startswith("vertex") else view.upper()): 1,
         }
         if reads["triangles"]:

@@ -176,7 +176,12 @@ class GuiApp:
     def apply(self, changes: dict) -> None:
         """Validate panel changes with the settings description (as the CLI does)."""
         try:
-            self.settings = self.settings.replace(_source="gui", **changes)
+            s = self.settings.replace(_source="gui", **changes)
+            if s.view == "iterations" and not (s.method == "psrao" and s.march == "hierarchical"):
+                # the heatmap has nothing to show for another march: back to the picture
+                s = s.replace(_source="gui", view="final")
+                self.view = "final"
+            self.settings = s
             self._dirty = True
         except InputError as e:
             self.error(str(e))
@@ -185,6 +190,14 @@ class GuiApp:
         if view == "ao" and "ao" not in self.renderer_effects():
             self.error("view 'ao' needs the effect \"ao\" in the scene's effects")
             return
+        if view == "iterations" and not (
+            self.settings.method == "psrao" and self.settings.march == "hierarchical"
+        ):
+            # the heatmap shows the hierarchical march's work: switch to it, and say so
+            self.settings = self.settings.replace(
+                _source="gui", method="psrao", march="hierarchical"
+            )
+            self.error("view 'iterations': switched to method psrao, march hierarchical")
         self.view = view
         if view != ERROR_VIEW:
             self.settings = self.settings.replace(_source="gui", view=view)

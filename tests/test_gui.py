@@ -469,3 +469,22 @@ def test_still_view_accumulates_to_the_cap_and_any_change_starts_again(gui):
     gui.draw()
     assert app.frame.accumulated == 1
     gui.reset()
+
+
+def test_iterations_view_switches_to_the_hierarchical_march_and_shows_a_heatmap(gui):
+    gui.reset()
+    assert "march" in gui.app.inspector.rects  # the march combo, from its description
+    before = gui.draw()
+    x0, y0, _, y1 = gui.rect("view_iterations")
+    after = gui.click(x0 + 8, (y0 + y1) / 2)
+    s = gui.app.settings
+    assert (s.view, s.method, s.march) == ("iterations", "psrao", "hierarchical")
+    assert "hiz" in gui.app.frame.passes and "ao" in gui.app.frame.passes
+    view = gui.view_pixels(after)
+    # a colour map, not the grey picture: channels differ where the scene is
+    assert np.abs(view[..., 0] - view[..., 2]).mean() > 20
+    assert np.abs(view - gui.view_pixels(before)).mean() > 10
+    # back to the linear march: the heatmap has nothing to show, the picture returns
+    gui.app.apply({"march": "linear"})
+    gui.draw()
+    assert gui.app.settings.view == "final" and gui.app.view == "final"

@@ -347,3 +347,16 @@ def test_soak_holds_steady():
     assert report["gpu_bytes_spread"] == 0
     # 200 measured frames: a leak of even 20 KiB per frame would show
     assert report["rss_growth_mib"] < 4, report
+
+
+def test_huge_camera_coordinates_are_named_not_overflowed(tmp_path):
+    # found by hypothesis: an eye at 1.34e154 overflowed a float64 norm
+    for eye in ([0.0, 0.0, 1.3407807929942597e154], [1e308, -1e308, 1e308], [0, 0, 1e19]):
+        with pytest.raises(InputError, match=r"camera\.eye: coordinates must be within"):
+            parse_scene(
+                {"camera": {"eye": eye}, "mesh": [{"primitive": "box"}]}, "p.toml", tmp_path
+            )
+    scene = parse_scene(
+        {"camera": {"eye": [0, 0, 1e17]}, "mesh": [{"primitive": "box"}]}, "p", tmp_path
+    )
+    assert np.all(np.isfinite(scene.camera.basis()[2]))

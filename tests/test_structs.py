@@ -16,7 +16,9 @@ def _component_exprs(spec):
     exprs = []
     for name, ftype, _ in spec.fields:
         count = _TYPES[ftype][3]
-        if ftype == "mat4x4f":
+        if ftype.startswith("atomic"):
+            exprs.append(f"bitcast<u32>(atomicLoad(&s.{name}))")
+        elif ftype == "mat4x4f":
             exprs += [f"bitcast<u32>(s.{name}[{c}][{r}])" for c in range(4) for r in range(4)]
         elif count == 1:
             exprs.append(f"bitcast<u32>(s.{name})")
@@ -34,9 +36,12 @@ def test_struct_layout_matches_wgsl(spec):
     device = get_context().device
     exprs = _component_exprs(spec)
     body = "\n".join(f"    out[{i}] = {e};" for i, e in enumerate(exprs))
+    # a struct with atomics lives in a read_write storage buffer (as the AO pass binds it)
+    atomic = any(t.startswith("atomic") for _, t, _ in spec.fields)
+    space = "storage, read_write" if atomic else "uniform"
     code = (
         preprocess("structs.wgsl").code
-        + f"@group(0) @binding(0) var<uniform> s: {spec.name};\n"
+        + f"@group(0) @binding(0) var<{space}> s: {spec.name};\n"
         + "@group(0) @binding(1) var<storage, read_write> out: array<u32>;\n"
         + f"@compute @workgroup_size(1)\nfn main() {{\n{body}\n}}\n"
     )
@@ -48,7 +53,8 @@ def test_struct_layout_matches_wgsl(spec):
     expected = []
     for name, _, _ in spec.fields:
         expected += list(np.ascontiguousarray(buf[name]).view(np.uint32).reshape(-1))
-    ubuf = device.create_buffer_with_data(data=buf.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+    usage = wgpu.BufferUsage.STORAGE if atomic else wgpu.BufferUsage.UNIFORM
+    ubuf = device.create_buffer_with_data(data=buf.tobytes(), usage=usage)
     obuf = device.create_buffer(
         size=4 * len(exprs), usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
     )

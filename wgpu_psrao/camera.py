@@ -17,6 +17,12 @@ import numpy as np
 from .errors import culprit
 
 
+# Largest camera coordinate accepted: far beyond any scene float32 positions can
+# hold relative to the eye, and small enough that products of coordinates (norms,
+# cross products) stay finite in float64 (1e155 overflowed: found by hypothesis).
+COORDINATE_LIMIT = 1e18
+
+
 @dataclass(frozen=True)
 class Camera:
     eye: tuple[float, float, float] = (0.0, 1.0, 3.0)
@@ -38,19 +44,27 @@ class Camera:
                 raise culprit(f"{where}.{key}", f"must be three numbers (got {v!r})")
             if not all(math.isfinite(float(x)) for x in v):
                 raise culprit(f"{where}.{key}", f"must be finite (got {list(v)})")
+            if not all(abs(float(x)) <= COORDINATE_LIMIT for x in v):
+                raise culprit(
+                    f"{where}.{key}",
+                    f"coordinates must be within +-{COORDINATE_LIMIT:g} (got {list(v)})",
+                )
             vals[key] = tuple(float(x) for x in v)
         fov = self.fov_y
         if isinstance(fov, bool) or not isinstance(fov, int | float) or not 0.0 < fov < 180.0:
             raise culprit(f"{where}.fov_y", f"must be a number in (0, 180) degrees (got {fov!r})")
         eye, target, up = (np.array(vals[k]) for k in ("eye", "target", "up"))
-        fwd = target - eye
+        # Norms of scaled vectors: squaring 1e155 overflows float64 (hypothesis found it).
         scale = max(np.abs(eye).max(), np.abs(target).max(), 1e-300)
-        if np.linalg.norm(fwd) <= 1e-12 * scale:
+        fwd = target / scale - eye / scale
+        if np.linalg.norm(fwd) <= 1e-12:
             raise culprit(f"{where}.target", "must differ from camera.eye")
-        if np.linalg.norm(up) == 0.0:
+        up_scale = np.abs(up).max()
+        if up_scale == 0.0:
             raise culprit(f"{where}.up", "must not be the zero vector")
         fwd_n = fwd / np.linalg.norm(fwd)
-        if np.linalg.norm(np.cross(fwd_n, up / np.linalg.norm(up))) < 1e-6:
+        up_n = (up / up_scale) / np.linalg.norm(up / up_scale)
+        if np.linalg.norm(np.cross(fwd_n, up_n)) < 1e-6:
             raise culprit(
                 f"{where}.up", "must not be parallel to the view direction (target - eye)"
             )

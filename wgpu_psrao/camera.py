@@ -16,7 +16,6 @@ import numpy as np
 
 from .errors import culprit
 
-
 # Largest camera coordinate accepted: far beyond any scene float32 positions can
 # hold relative to the eye, and small enough that products of coordinates (norms,
 # cross products) stay finite in float64 (1e155 overflowed: found by hypothesis).

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..settings import HIERARCHICAL_CAP
+
 FRAMES = 5
 REFERENCE_RAYS = 1024
 
@@ -33,7 +35,7 @@ class Grid:
     hierarchical_storages: tuple[str, ...] = ("packed32", "float", "triangle-id")
     sweep_samples: int = 16
     sweep_steps: int = 16
-    sweep_cap: int = 64  # the hierarchical march's cap in the triangle sweep
+    sweep_cap: int = HIERARCHICAL_CAP  # the hierarchical march's cap in the triangle sweep
     sweep_size: tuple[int, int] = (96, 72)
     # the density sweep: one hemisphere bowl at several tessellations (target triangle counts)
     density_counts: tuple[int, ...] = (100, 1_000, 3_000, 10_000, 30_000, 100_000)
@@ -46,7 +48,7 @@ class Grid:
     cost_size: tuple[int, int] | None = (640, 480)
     cost_samples: int = 16
     cost_steps: int = 16  # linear
-    cost_cap: int = 64  # hierarchical: keep at the march's default cap
+    cost_cap: int = HIERARCHICAL_CAP  # hierarchical: the march's default cap
     frames: int = FRAMES
     reference_rays: int = REFERENCE_RAYS
 

@@ -1,4 +1,4 @@
-"""Shows an rgba8unorm image in the window's view area (``wgsl/blit_pass.wgsl``).
+"""Shows an rgba8unorm image in the window's view area (``wgsl/tools/blit_pass.wgsl``).
 
 One pipeline per canvas format, created once; one bind group per source
 texture, re-made only when the texture itself changes (a resize or a new view

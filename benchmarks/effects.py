@@ -1,6 +1,6 @@
 """Benchmark: the time each effect costs, i.e. what skipping its passes saves.
 
-    python benchmarks/effects.py [--width 320 --height 240 --frames 7] [--out docs/effects.md]
+    python benchmarks/effects.py [--width 320 --height 240 --frames 7] [--march M] [--out FILE]
 
 Renders the default scene once per subset of effects, re-running every pass
 each frame, and reports the median (and range) of frames 2..N of each pass and
@@ -39,9 +39,12 @@ def main() -> None:
     ap.add_argument("--width", type=int, default=320)
     ap.add_argument("--height", type=int, default=240)
     ap.add_argument("--frames", type=int, default=7)
+    ap.add_argument("--march", default="linear", choices=("linear", "hierarchical"))
     ap.add_argument("--out", default=None, help="write the markdown table here")
     a = ap.parse_args()
-    settings = load_scene().render_settings().replace(width=a.width, height=a.height)
+    settings = load_scene().render_settings().replace(
+        width=a.width, height=a.height, march=a.march
+    )
     rows, device = [], ""
     for n in range(len(EFFECTS), -1, -1):
         for effects in itertools.combinations(EFFECTS, n):
@@ -54,10 +57,10 @@ def main() -> None:
     full = rows[0][3]
     lines = [
         f"Default scene, {a.width}x{a.height}, "
-        f"{settings.samples} samples x {settings.steps} steps, "
+        f"{settings.samples} samples x {settings.effective_steps} steps ({a.march} march), "
         f"median of {a.frames - 1} frames after a warm-up frame, on {device}.",
         f"Command: `python benchmarks/effects.py --width {a.width} --height {a.height} "
-        f"--frames {a.frames}`",
+        f"--frames {a.frames} --march {a.march}`",
         "",
         "| effects | passes that ran (median ms) | frame ms (median) | [min .. max] "
         "| saved vs all | GPU memory |",

@@ -20,4 +20,14 @@ def test_every_package_is_listed():
     assert found <= listed, f"subpackages missing from pyproject: {sorted(found - listed)}"
     assert {"wgsl", "app"} <= dirs
     data = cfg["package-data"]
-    assert data["wgpu_psrao.wgsl"] == ["*.wgsl"] and data["wgpu_psrao.scenes"] == ["*.toml"]
+    assert data["wgpu_psrao.wgsl"] == ["*/*.wgsl"] and data["wgpu_psrao.scenes"] == ["*.toml"]
+    # the pattern reaches every shader: all live one folder deep, none at the top
+    assert not list((ROOT / "wgsl").glob("*.wgsl"))
+    assert list((ROOT / "wgsl").rglob("*.wgsl")) == list((ROOT / "wgsl").glob("*/*.wgsl"))
+
+
+def test_shader_names_are_unique_and_all_found():
+    from wgpu_psrao.shaders import shader_files
+
+    on_disk = sorted(p.name for p in (ROOT / "wgsl").rglob("*.wgsl"))
+    assert sorted(shader_files()) == on_disk and len(set(on_disk)) == len(on_disk)

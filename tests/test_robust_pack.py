@@ -1,4 +1,4 @@
-"""k-bit packing (wgsl/lib_pack.wgsl) against its numpy mirror and a float64 reference."""
+"""k-bit packing (wgsl/lib/lib_pack.wgsl) against its numpy mirror and a float64 reference."""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ the axis of largest centroid extent and the split minimising
 vectorised over every node of a level, so a million triangles take seconds in
 numpy rather than minutes in a Python recursion.
 
-Flattened layout (what ``wgsl/rtao_pass.wgsl`` traverses with a stack): node i
+Flattened layout (what ``wgsl/peers/rtao_pass.wgsl`` traverses with a stack): node i
 is two vec4f, ``(lo.xyz, a)`` and ``(hi.xyz, count)`` with ``a`` and ``count``
 bit-cast u32. ``count == 0``: an inner node whose children are nodes ``a`` and
 ``a + 1``; ``count > 0``: a leaf holding ``order[a : a + count]``, the indices

@@ -1,4 +1,4 @@
-"""numpy mirror of wgsl/lib_pack.wgsl: k-bit vertex packing, bit for bit.
+"""numpy mirror of wgsl/lib/lib_pack.wgsl: k-bit vertex packing, bit for bit.
 
 The GPU computes in float32 without fused operations in these formulas, so the
 mirror does the same arithmetic in float32 and must give identical words.

@@ -1,7 +1,12 @@
 """WGSL sources: loading, a tiny preprocessor, compilation with file:line errors.
 
 Shaders are files in ``wgsl/`` (shipped as the package ``wgpu_psrao.wgsl``),
-one per pass plus shared ``lib_*.wgsl`` and ``storage_*.wgsl`` files. Two
+one per pass plus shared ``lib_*.wgsl`` and ``storage_*.wgsl`` files, grouped
+by role in folders: ``lib/`` (what every pass may include), ``frame/`` (the
+passes every frame shares), ``psrao/`` (the thesis' AO: both marches and the
+depth pyramid), ``peers/`` (the other AO methods), ``tools/`` (the GUI's blit,
+the timestamp probe). A file is named by its file name alone (``ao_pass.wgsl``),
+wherever it lives: names are unique across the folders. Two
 directives, both WGSL comments so the files stay valid WGSL for editors:
 
 - ``//! include "name.wgsl"`` pastes a file once (later includes are skipped);
@@ -34,14 +39,31 @@ Defines = tuple[tuple[str, object], ...]
 
 
 @cache
+def shader_files() -> dict[str, object]:
+    """Every shader file of the package by its name, from all its folders."""
+    found: dict[str, object] = {}
+    pending = [resources.files("wgpu_psrao.wgsl")]
+    while pending:
+        folder = pending.pop()
+        for entry in folder.iterdir():
+            if entry.is_dir():
+                pending.append(entry)
+            elif entry.name.endswith(".wgsl"):
+                if entry.name in found:
+                    raise DeviceError(f"shader file name '{entry.name}' is not unique in wgsl/")
+                found[entry.name] = entry
+    return found
+
+
+@cache
 def read_source(name: str) -> str:
     """The text of one shader file (or the generated structs)."""
     if name == "structs.wgsl":
         return wgsl_structs()
-    try:
-        return resources.files("wgpu_psrao.wgsl").joinpath(name).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DeviceError(f"shader file '{name}' not found in wgpu_psrao.wgsl") from None
+    entry = shader_files().get(name)
+    if entry is None:
+        raise DeviceError(f"shader file '{name}' not found in wgpu_psrao.wgsl")
+    return entry.read_text(encoding="utf-8")
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ a shader whose loop bound is a uniform at every dispatch: the blur passes measur
 The check, once per device, on two measurements:
 
 1. a probe: one submission of :data:`PROBE_PASSES` compute passes of known busy
-   work (wgsl/timestamp_probe.wgsl), after a warm-up, the work grown until the
+   work (wgsl/tools/timestamp_probe.wgsl), after a warm-up, the work grown until the
    submission takes at least :data:`PROBE_MIN_MS` on the wall clock; the passes'
    timestamp durations must sum to between :data:`LOW` and :data:`HIGH` times
    that wall time (submit to the mapped result);

@@ -1,6 +1,6 @@
 """Depth pyramid pass: the patches (``hiz_patch``: each texel's plane and mask)
 and level 0 of the pyramid from the surface, then one reduction dispatch per
-coarser level (wgsl/hiz_base_pass.wgsl, wgsl/hiz_reduce_pass.wgsl).
+coarser level (wgsl/psrao/hiz_base_pass.wgsl, wgsl/psrao/hiz_reduce_pass.wgsl).
 
 Mip l of the ``hiz`` texture is pyramid level l. Each level is its own compute
 pass over single-mip views (read mip l - 1, write mip l), so no dispatch reads

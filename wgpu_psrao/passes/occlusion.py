@@ -1,9 +1,9 @@
 """AO pass: the thesis' screen-space march with exact ray-triangle tests (3.2.2).
 
-``march = "linear"`` is the thesis' march (wgsl/ao_pass.wgsl, kept unchanged so
+``march = "linear"`` is the thesis' march (wgsl/psrao/ao_pass.wgsl, kept unchanged so
 the thesis stays reproducible); ``"hierarchical"`` visits every texel the ray
 crosses through the depth pyramid and tests each texel's closed surface patch
-as well (wgsl/ao_hiz_pass.wgsl, docs/march.md).
+as well (wgsl/psrao/ao_hiz_pass.wgsl, docs/march.md).
 """
 
 from __future__ import annotations

@@ -170,6 +170,7 @@ def test_density_and_thin_checks():
         row("psrao-h/float", 0, 4, 0.004, 30.0),
         row("gtao", 0, 4, 0.03, 5.0),
         row("hbao", 0, 4, 0.02, 12.0),
+        row("rtao", 0, 4, 0.001, 12.0),  # the ray tracer is beside the comparison, not in it
     ]
     t = bench.report.thin_check(thin, 20.0)
     assert t["psrao-h"]["mae"] == 0.012 and t["best_peer"]["method"] == "hbao"
@@ -302,7 +303,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert t["budget_ms"] == summary["budget_ms"]
     within = [r for r in runs if r["sum_pass_ms"] <= t["budget_ms"]]
     ours = [r["mae"] for r in within if r["method"].startswith("psrao-h/")]
-    peers = [r["mae"] for r in within if not r["method"].startswith("psrao")]
+    peers = [
+        r["mae"] for r in within if not r["method"].startswith("psrao") and r["method"] != "rtao"
+    ]
     assert (t["psrao-h"] is None) == (not ours) and (t["best_peer"] is None) == (not peers)
     if ours and peers:
         assert t["at_most_half"] == (min(ours) <= 0.5 * min(peers) + 1e-6)
@@ -331,13 +334,15 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         )
         ours = [r for r in runs if r["method"].startswith(prefix)]
         best = bench.best_within(ours, summary["budget_ms"])
-        peer_cell, cell = [c.strip() for c in line.strip(" |").split("|")][-2:]
+        peer_cell, rt_cell, cell = [c.strip() for c in line.strip(" |").split("|")][-3:]
         assert cell.strip("*") == (f"{best['mae']:.4f}" if best else "-"), line
-        peers = [r for r in runs if not r["method"].startswith("psrao")]
+        peers = [r for r in runs if not r["method"].startswith("psrao") and r["method"] != "rtao"]
         bp = bench.best_within(peers, summary["budget_ms"])
         name = bench.report.PEER_NAMES[bp["method"]] if bp else ""
         assert peer_cell == (f"{name} {bp['mae']:.4f}" if bp else "-")
-        if best and bp:  # bold where psrao is at least as accurate as the best peer
+        bt = bench.best_within([r for r in runs if r["method"] == "rtao"], summary["budget_ms"])
+        assert rt_cell == (f"{bt['mae']:.4f}" if bt else "-")
+        if best and bp:  # bold where psrao is at least as accurate as every screen-space peer
             assert cell.startswith("**") == (float(cell.strip("*")) <= bp["mae"] + 5e-5), line
     assert "bench [" in capsys.readouterr().err  # the progress bar
 

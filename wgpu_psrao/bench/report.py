@@ -93,6 +93,14 @@ def is_ours(method: str) -> bool:
     return method.startswith(OURS)
 
 
+#: the peer that traces the whole scene (a BVH on the GPU): the others see only the screen
+RAY_TRACER = "rtao"
+
+
+def screen_space_peers(rows: list[dict]) -> list[dict]:
+    return [r for r in rows if not is_ours(r["method"]) and r["method"] != RAY_TRACER]
+
+
 def family(rows: list[dict], prefix: str) -> list[dict]:
     """The rows of every storage of one march (``psrao/`` or ``psrao-h/``)."""
     return [r for r in rows if r["method"].startswith(prefix)]
@@ -281,12 +289,14 @@ def density_check(rows: list[dict]) -> dict:
 
 
 def thin_check(rows: list[dict], budget: float) -> dict | None:
-    """On ``thin``: psrao-h's best MAE within the budget against 0.5 x the best peer's."""
+    """On ``thin``: psrao-h's best MAE within the budget against 0.5 x the best screen-space
+    peer's (the ray tracer, which sees the whole scene, is reported beside it)."""
     sel = [r for r in rows if r["scene"] == "thin"]
     if not sel:
         return None
     ours = best_within(family(sel, HIER), budget)
-    peer = best_within([r for r in sel if not is_ours(r["method"])], budget)
+    peer = best_within(screen_space_peers(sel), budget)
+    tracer = best_within([r for r in sel if r["method"] == RAY_TRACER], budget)
     ok = ours is not None and peer is not None and ours["mae"] <= 0.5 * peer["mae"]
     return {
         "budget_ms": budget,
@@ -298,6 +308,7 @@ def thin_check(rows: list[dict], budget: float) -> dict | None:
         else None,
         "ratio": ours["mae"] / peer["mae"] if ours and peer and peer["mae"] > 0 else None,
         "at_most_half": ok,
+        "ray_tracer": {"mae": tracer["mae"], "config": describe(tracer)} if tracer else None,
     }
 
 
@@ -372,8 +383,8 @@ def checks_markdown(checks: dict) -> list[str]:
         o_txt = f"{o['mae']:.4f} ({o['method']}, {o['config']})" if o else "no run"
         p_txt = f"{p['mae']:.4f} ({p['method']}, {p['config']})" if p else "no run"
         lines += [
-            f"thin, within {t['budget_ms']:g} ms: psrao-h {o_txt} against the best peer "
-            f"{p_txt}: {'at most' if t['at_most_half'] else 'more than'} 0.5x.",
+            f"thin, within {t['budget_ms']:g} ms: psrao-h {o_txt} against the best "
+            f"screen-space peer {p_txt}: {'at most' if t['at_most_half'] else 'more than'} 0.5x.",
             "",
         ]
     c = checks.get("cost")
@@ -450,14 +461,14 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         ]
     text += [
         f"| scene ({res[0]}x{res[1]}) | march | psrao: MAE <= {THRESHOLDS[0]} | "
-        f"psrao: MAE <= {THRESHOLDS[1]} | best peer within {budget:g} ms | "
-        f"psrao within {budget:g} ms |",
-        "|---|---|---|---|---|---|",
+        f"psrao: MAE <= {THRESHOLDS[1]} | best screen-space peer within {budget:g} ms | "
+        f"RTAO within {budget:g} ms | psrao within {budget:g} ms |",
+        "|---|---|---|---|---|---|---|",
     ]
     for scene in scenes:
         sel = [r for r in rows if r["scene"] == scene]
-        peers = [r for r in sel if not is_ours(r["method"])]
-        bp = best_within(peers, budget)
+        bp = best_within(screen_space_peers(sel), budget)
+        bt = best_within([r for r in sel if r["method"] == RAY_TRACER], budget)
         for prefix in (LINEAR, HIER):
             ours = family(sel, prefix)
             if not ours:
@@ -468,6 +479,7 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
                 cells.append(f"{c['sum_pass_ms']:.1f} ms ({describe_ours(c)})" if c else "-")
             bo = best_within(ours, budget)
             cells.append(f"{_peer(bp['method'])} {bp['mae']:.4f}" if bp else "-")
+            cells.append(f"{bt['mae']:.4f}" if bt else "-")
             if bo is None:
                 cells.append("-")
             elif bp is None or bo["mae"] <= bp["mae"]:
@@ -477,6 +489,18 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
             text.append(
                 f"| {_scene_name(scene, sel)} | {MARCH_NAMES[prefix]} | " + " | ".join(cells) + " |"
             )
+    text += ["", "Bold: psrao at least as accurate as every screen-space peer within the budget."]
+    cost = checks.get("cost")
+    if cost and cost.get("ratio") is not None:
+        w, h = cost["resolution"]
+        text += [
+            "",
+            f"What the hierarchical march costs: the default scene's AO pass at {w}x{h}, "
+            f"{cost['samples']} directions, takes {cost['hierarchical']['ao_ms']:.1f} ms with "
+            f"the hierarchical march (cap {cost['hierarchical']['cap']}) against "
+            f"{cost['linear']['ao_ms']:.1f} ms with the linear march "
+            f"({cost['linear']['steps']} steps), {cost['ratio']:.2f}x, in the same run.",
+        ]
     text += ["", "The full table, for every method, is in [docs/bench.md](docs/bench.md).", ""]
     return "\n".join(text)
 
@@ -490,18 +514,22 @@ def _join(items: list[str]) -> str:
 
 
 def accuracy_sentence(rows: list[dict], scenes: list[str], budget: float, res) -> str:
-    """Where psrao is at least as accurate as the best peer within the budget, where not,
-    and who reaches MAE <= 0.02 first."""
-    better, worse, first_ours, first_peer, nobody = [], [], [], [], []
+    """Where psrao is at least as accurate as the best screen-space peer within the
+    budget, where not, where the ray tracer beats both, and who reaches MAE <= 0.02 first."""
+    better, worse, traced, first_ours, first_peer, nobody = [], [], [], [], [], []
     for scene in scenes:
         sel = [r for r in rows if r["scene"] == scene]
         ours = [r for r in sel if is_ours(r["method"])]
-        peers = [r for r in sel if not is_ours(r["method"])]
+        peers = screen_space_peers(sel)
         o, p = best_within(ours, budget), best_within(peers, budget)
+        t = best_within([r for r in sel if r["method"] == RAY_TRACER], budget)
         if o and p:
             txt = f"{scene} ({o['method']} {o['mae']:.4f} vs {_peer(p['method'])} {p['mae']:.4f})"
             (better if o["mae"] <= p["mae"] else worse).append(txt)
-        co, cp = cheapest(ours, THRESHOLDS[1]), cheapest(peers, THRESHOLDS[1])
+        if o and t and t["mae"] < o["mae"] and (p is None or t["mae"] < p["mae"]):
+            traced.append(f"{scene} ({t['mae']:.4f})")
+        every = [r for r in sel if not is_ours(r["method"])]
+        co, cp = cheapest(ours, THRESHOLDS[1]), cheapest(every, THRESHOLDS[1])
         if co and (cp is None or co["sum_pass_ms"] <= cp["sum_pass_ms"]):
             vs = f"{_peer(cp['method'])} {cp['sum_pass_ms']:.1f} ms" if cp else "no peer at all"
             first_ours.append(f"{scene} ({co['method']} {co['sum_pass_ms']:.1f} ms vs {vs})")
@@ -512,12 +540,16 @@ def accuracy_sentence(rows: list[dict], scenes: list[str], budget: float, res) -
             nobody.append(scene)
     parts = []
     if better:
-        parts.append(f"psrao is at least as accurate as the best peer on {_join(better)}")
+        parts.append(f"psrao is at least as accurate as every screen-space peer on {_join(better)}")
     if worse:
         who = "and " if better else "psrao is "
-        parts.append(f"{who}less accurate than the best peer on {_join(worse)}")
+        parts.append(f"{who}less accurate than the best screen-space peer on {_join(worse)}")
     head = f"within {budget:g} ms per frame at {res[0]}x{res[1]}, " + ", ".join(parts)
     tail = []
+    if traced:
+        tail.append(
+            f"the GPU ray tracer, which sees the whole scene, beats both on {_join(traced)}"
+        )
     if first_ours:
         tail.append(f"psrao reaches MAE <= {THRESHOLDS[1]} first on {_join(first_ours)}")
     if first_peer:

@@ -15,6 +15,9 @@ from .settings import Settings
 # "shading_normal": the interpolated vertex normals of the composite's Lambert term
 OUTPUTS = ("image", "ao", "surface", "shading_normal")
 
+# prefix of the back layer's resources (the front layer's names after it)
+BACK = "back_"
+
 # textures with a mip chain (the depth pyramid: one level per mip, passes/hiz.py)
 MIPMAPPED = {"hiz"}
 
@@ -29,6 +32,14 @@ TEXTURES = {
     "position": "rgba32float",
     "normal": "rgba32float",
     "shading_normal": "rgba16float",
+    "back_depth": "depth32float",
+    "back_tri_packed": "rgba32uint",
+    "back_tri_v0": "rgba32float",
+    "back_tri_v1": "rgba32float",
+    "back_tri_v2": "rgba32float",
+    "back_tri_id": "r32uint",
+    "back_position": "rgba32float",
+    "back_normal": "rgba32float",
     "hiz": "rg32float",
     "hiz_patch": "rgba32float",
     "ao": "r32float",
@@ -54,6 +65,7 @@ class FramePlan:
     falloff: str
     method: str = "psrao"
     march: str = "linear"  # psrao's march (settings.MARCHES)
+    layers: int = 1  # psrao's scene layers (2: the back layer)
     accumulate: bool = False  # a running mean of the AO over frames (settings.accumulate > 1)
     smooth: bool = False  # the triangle pass writes interpolated vertex normals
 
@@ -67,12 +79,19 @@ class FramePlan:
         return "ao_blurred" if self.blur else self.ao_raw
 
     @property
+    def back(self) -> bool:
+        """The frame holds the back layer: psrao with two layers reads it."""
+        return self.ao and self.method == "psrao" and self.layers == 2
+
+    @property
     def hiz(self) -> bool:
         """The frame builds a depth pyramid: psrao's hierarchical march reads it."""
         return self.ao and self.method == "psrao" and self.march == "hierarchical"
 
     def pass_names(self) -> list[str]:
         names = ["triangle", "surface"]
+        if self.back:
+            names += ["back", "back_surface"]
         if self.hiz:
             names.append("hiz")
         if self.ao:
@@ -89,6 +108,11 @@ class FramePlan:
         from .passes.triangle import targets
 
         names = ["depth", *(n for n, _ in targets(self.storage, self.smooth)), "position", "normal"]
+        if self.back:
+            from .passes.triangle import TARGETS
+
+            names += ["back_depth", *(BACK + n for n, _ in TARGETS[self.storage])]
+            names += ["back_position", "back_normal"]
         if self.hiz:
             names += ["hiz", "hiz_patch"]
         if self.ao:
@@ -106,12 +130,14 @@ class FramePlan:
 
 def pass_writes(name: str, storage: str, smooth: bool = False) -> tuple[str, ...]:
     """The textures a pass writes (see the table in passes/__init__.py)."""
-    from .passes.triangle import targets
+    from .passes.triangle import TARGETS, targets
 
     if name == "triangle":
         return ("depth", *(n for n, _ in targets(storage, smooth)))
     return {
         "surface": ("position", "normal"),
+        "back": ("back_depth", *(BACK + n for n, _ in TARGETS[storage])),
+        "back_surface": ("back_position", "back_normal"),
         "hiz": ("hiz", "hiz_patch"),
         "ao": ("ao", "ao_iterations"),
         "accumulate": ("ao_sum", "ao_mean"),
@@ -141,7 +167,15 @@ def make_plan(
             "view 'iterations' shows the hierarchical march: it needs --method psrao, "
             '--march hierarchical and the effect "ao"',
         )
-    wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations"))
+    if view == "back_depth" and not (
+        "ao" in effects and settings.method == "psrao" and settings.layers == 2
+    ):
+        raise culprit(
+            Settings.flag_of("view"),
+            "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 "
+            'and the effect "ao"',
+        )
+    wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations", "back_depth"))
     ao = "ao" in effects and wants_ao
     blur = ao and "blur" in effects and settings.blur
     # Without AO the triangle storage is only a visibility buffer (4 bytes/pixel).
@@ -162,6 +196,7 @@ def make_plan(
         falloff=settings.falloff,
         method=settings.method,
         march=settings.march,
+        layers=settings.layers,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
     )

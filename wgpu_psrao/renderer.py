@@ -35,6 +35,8 @@ from .gpu import (
 from .passes import (
     AO_PASSES,
     AccumulatePass,
+    BackSurfacePass,
+    BackTrianglePass,
     BlurPass,
     CompositePass,
     HizPass,
@@ -109,6 +111,8 @@ class Renderer:
             for p in (
                 TrianglePass(),
                 SurfacePass(),
+                BackTrianglePass(),
+                BackSurfacePass(),
                 HizPass(),
                 AccumulatePass(),
                 BlurPass(0),
@@ -734,7 +738,8 @@ def _texture_usage(fmt: str) -> int:
 
     u = wgpu.TextureUsage
     if fmt == "depth32float":
-        return u.RENDER_ATTACHMENT
+        # the front depth is also read by the back layer's pass
+        return u.RENDER_ATTACHMENT | u.TEXTURE_BINDING
     if fmt in ("rgba32uint", "r32uint", "rgba16float") or fmt == "rgba32float":
         # triangle storage is a render target; surface textures are storage-written
         return u.RENDER_ATTACHMENT | u.STORAGE_BINDING | u.TEXTURE_BINDING | u.COPY_SRC

@@ -30,6 +30,7 @@ VIEWS = (
     "vertex1",
     "vertex2",
     "iterations",
+    "back_depth",
 )
 METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
@@ -110,6 +111,17 @@ class Settings:
         "at each) or hierarchical (every texel the ray crosses, tiles in front of the surface "
         "skipped through a depth pyramid, a closed per-texel surface); for hierarchical, "
         "--steps caps the traversal iterations per direction",
+    )
+    layers: int = setting(
+        1,
+        lo=1,
+        hi=2,
+        units="layers",
+        stage="triangle",
+        shader=True,
+        help="psrao's scene layers: 1 = the front surface (the thesis); 2 adds the nearest "
+        "back face behind it where both belong to one closed mesh, so each texel holds the "
+        "solid between them and a ray that enters it is occluded (docs/march.md)",
     )
     radius: float = setting(
         0.5, lo=1e-12, hi=1e12, units="world units", stage="ao", help="ambient occlusion radius"

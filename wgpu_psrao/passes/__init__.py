@@ -4,6 +4,8 @@
 |-----------|---------|-----------------------------------------|-------------------------|
 | triangle  | raster  | frame, positions, indices               | triangle storage, depth |
 | surface   | compute | frame, triangle storage (+ mesh)        | position, normal        |
+| back      | raster  | frame, mesh, solids, depth, front ids    | back_* storage, depth   |
+| back_surf.| compute | frame, back_* storage (+ mesh)          | back_position, _normal  |
 | hiz       | compute | frame, position, normal                 | hiz (mips), hiz_patch   |
 | ao        | compute | frame, position, normal, triangle stor. | ao                      |
 | accumulate| compute | frame, ao, ao_sum                       | ao_sum, ao_mean         |
@@ -26,8 +28,8 @@ from .hiz import HizPass
 from .occlusion import AoPass
 from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass
 from .rtao import RtaoPass
-from .surface import SurfacePass
-from .triangle import TrianglePass
+from .surface import BackSurfacePass, SurfacePass
+from .triangle import BackTrianglePass, TrianglePass
 
 # The AO pass of each method (settings.METHODS); every one reads the same first
 # passes (triangle, surface) and writes the "ao" texture.
@@ -44,6 +46,8 @@ __all__ = [
     "AO_PASSES",
     "AccumulatePass",
     "AoPass",
+    "BackSurfacePass",
+    "BackTrianglePass",
     "Binding",
     "BlurPass",
     "CompositePass",

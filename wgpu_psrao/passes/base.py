@@ -56,6 +56,8 @@ def layout_entry(b: Binding, visibility: int) -> dict:
         }
     if b.kind == "storage_rw":
         return {"binding": b.index, "visibility": visibility, "buffer": {"type": "storage"}}
+    if b.kind == "tex_depth":
+        return {"binding": b.index, "visibility": visibility, "texture": {"sample_type": "depth"}}
     if b.kind in ("tex_float", "tex_uint"):
         sample = "unfilterable-float" if b.kind == "tex_float" else "uint"
         return {"binding": b.index, "visibility": visibility, "texture": {"sample_type": sample}}

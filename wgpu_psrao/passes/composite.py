@@ -15,9 +15,10 @@ class CompositePass(ComputePass):
         view = plan.view
         return {
             "triangles": view == "ids" or view.startswith("vertex"),
-            "normal": view in ("final", "ao", "normal", "depth", "iterations"),
+            "normal": view in ("final", "ao", "normal", "depth", "iterations", "back_depth"),
             "ao": plan.ao and view in ("final", "ao"),
             "iterations": view == "iterations",
+            "back_depth": view == "back_depth",
             "shading_normal": plan.smooth and plan.shading and view == "final",
         }
 
@@ -34,6 +35,8 @@ class CompositePass(ComputePass):
             out.append(Binding(33, plan.ao_final, "tex_float"))
         if reads["iterations"]:
             out.append(Binding(34, "ao_iterations", "tex_float"))
+        if reads["back_depth"]:
+            out.append(Binding(35, "back_normal", "tex_float"))
         return [*out, Binding(40, "color", "store_rgba8unorm")]
 
     def defines(self, plan):

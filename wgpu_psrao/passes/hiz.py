@@ -50,7 +50,12 @@ class HizPass(ComputePass):
     stage = "surface"  # reads only the surface: re-runs when it does
 
     def bindings(self, plan):
-        return BASE_BINDINGS
+        from .occlusion import BACK_BINDINGS
+
+        return [*BASE_BINDINGS, *(BACK_BINDINGS if plan.back else [])]
+
+    def defines(self, plan):
+        return {"LAYERS": int(plan.back)}
 
     def create_pipeline(self, r, plan):
         return super().create_pipeline(r, plan), self._reduce_pipeline(r)

@@ -27,6 +27,13 @@ HIZ_BINDINGS = [
 ]
 
 
+# the back layer's planes (--layers 2), as the back surface pass writes them
+BACK_BINDINGS = [
+    Binding(22, "back_position", "tex_float"),
+    Binding(23, "back_normal", "tex_float"),
+]
+
+
 class AoPass(ComputePass):
     name = "ao"
     shader = "ao_pass.wgsl"
@@ -46,6 +53,8 @@ class AoPass(ComputePass):
             *storage_bindings(plan.storage),
             *AO_IO_BINDINGS,
         ]
+        if plan.back:
+            out += BACK_BINDINGS
         if self._hierarchical(plan):
             out += HIZ_BINDINGS
             if plan.view == "iterations":
@@ -53,7 +62,7 @@ class AoPass(ComputePass):
         return out
 
     def defines(self, plan):
-        d = {"STORAGE": plan.storage.replace("-", "_")}
+        d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
         if self._hierarchical(plan):
             d["ITERATIONS"] = int(plan.view == "iterations")
         return d

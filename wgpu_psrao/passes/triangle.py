@@ -29,9 +29,13 @@ class TrianglePass(Pass):
     name = "triangle"
     shader = "triangle_pass.wgsl"
     stage = "triangle"
+    depth = "depth"  # the depth attachment
 
     def __init__(self) -> None:
         self._normals = None  # (geometry version, octahedral corner normals)
+
+    def targets(self, plan) -> list[tuple[str, str]]:
+        return targets(plan.storage, plan.smooth)
 
     def bindings(self, plan):
         return [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
@@ -69,9 +73,9 @@ class TrianglePass(Pass):
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
         layout = r.bind_group_layout(self.bindings(plan), vis)
         return r.device.create_render_pipeline(
-            label="psrao:triangle",
+            label=f"psrao:{self.name}",
             layout=r.device.create_pipeline_layout(
-                label="psrao:triangle", bind_group_layouts=[layout]
+                label=f"psrao:{self.name}", bind_group_layouts=[layout]
             ),
             vertex={"module": module, "entry_point": "vs_main", "buffers": []},
             primitive={"topology": "triangle-list", "cull_mode": "none"},
@@ -83,7 +87,7 @@ class TrianglePass(Pass):
             fragment={
                 "module": module,
                 "entry_point": "fs_main",
-                "targets": [{"format": fmt} for _, fmt in targets(plan.storage, plan.smooth)],
+                "targets": [{"format": fmt} for _, fmt in self.targets(plan)],
             },
         )
 
@@ -97,14 +101,14 @@ class TrianglePass(Pass):
                 "store_op": "store",
                 "clear_value": (0, 0, 0, 0),
             }
-            for name, _ in targets(plan.storage, plan.smooth)
+            for name, _ in self.targets(plan)
         ]
         kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
         rp = encoder.begin_render_pass(
-            label="psrao:triangle",
+            label=f"psrao:{self.name}",
             color_attachments=attachments,
             depth_stencil_attachment={
-                "view": r.res.get("depth").create_view(),
+                "view": r.res.get(self.depth).create_view(),
                 "depth_clear_value": 0.0,
                 "depth_load_op": "clear",
                 "depth_store_op": "store",
@@ -115,3 +119,51 @@ class TrianglePass(Pass):
         rp.set_bind_group(0, bind_group)
         rp.draw(3 * r.triangle_count, 1, 0, 0)  # non-indexed: vertex pulling
         rp.end()
+
+
+# what the back layer's pass binds besides the front pass's (wgsl/frame/triangle_pass.wgsl)
+SOLID_BINDING = Binding(5, "tri_solid", "storage_ro")
+FRONT_DEPTH_BINDING = Binding(6, "depth", "tex_depth")
+
+
+class BackTrianglePass(TrianglePass):
+    """The back layer (``--layers 2``): the nearest back face behind the front layer that
+    belongs to the front triangle's closed mesh, in the same storage mode (solids.py)."""
+
+    name = "back"
+    depth = "back_depth"
+
+    def targets(self, plan) -> list[tuple[str, str]]:
+        from ..frame import BACK
+
+        return [(BACK + name, fmt) for name, fmt in TARGETS[plan.storage]]
+
+    def bindings(self, plan):
+        from .base import storage_bindings
+
+        out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
+        out += storage_bindings(plan.storage)  # the front layer's triangle ids
+        return list({b.index: b for b in out}.values())
+
+    def defines(self, plan):
+        return {
+            **super().defines(plan),
+            "SMOOTH": 0,
+            "BACK": 1,
+            "STORAGE": plan.storage.replace("-", "_"),
+        }
+
+    def prepare(self, r, plan) -> None:
+        """Per triangle, which closed mesh it belongs to: computed once per scene."""
+        import wgpu
+
+        from ..solids import triangle_solid_codes
+
+        version = r._geometry_version
+        if self._normals is None or self._normals[0] != version:
+            self._normals = (version, triangle_solid_codes(r.scene.meshes))
+            r.res.release("tri_solid")
+        if "tri_solid" not in r.res:
+            codes = self._normals[1]
+            usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+            r.res.buffer("tri_solid", codes.nbytes, usage, data=codes.tobytes())

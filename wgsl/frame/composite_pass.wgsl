@@ -17,6 +17,9 @@
 //!if READS_AO
 @group(0) @binding(33) var in_ao: texture_2d<f32>;
 //!endif
+//!if VIEW_BACK_DEPTH
+@group(0) @binding(35) var in_back_normal: texture_2d<f32>;
+//!endif
 //!if VIEW_ITERATIONS
 @group(0) @binding(34) var in_iterations: texture_2d<f32>;
 
@@ -95,6 +98,14 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let its = textureLoad(in_iterations, texel, 0).x;
     let level = log2(max(its, 1.0)) / log2(max(f32(ps_frame.steps), 2.0));
     color = select(background(texel) * 0.3, heat(level), covered);
+//!endif
+//!if VIEW_BACK_DEPTH
+    // The back layer's view depth on the depth view's scale; red where the texel
+    // has no back face of its closed mesh (open meshes, other objects behind).
+    let back = textureLoad(in_back_normal, texel, 0);
+    let bspan = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
+    let bv = 1.0 - clamp((back.w - ps_frame.depth_lo) / bspan, 0.0, 1.0);
+    color = select(select(vec3f(0.45, 0.1, 0.1), vec3f(bv), back.w > 0.0), background(texel) * 0.3, !covered);
 //!endif
 //!if VIEW_IDS
     let tri = ps_load_triangle(texel);

@@ -4,11 +4,22 @@
 // fragment stage), fetches the three vertices and writes the triangle storage.
 // With SMOOTH it also writes the interpolated corner normals (normals.py), the
 // shading normal of the final picture's Lambert term only.
+// With BACK it is the back layer's pass (--layers 2, docs/march.md): it keeps,
+// per pixel, the nearest back face strictly behind the front layer's depth that
+// belongs to the same closed mesh as the front layer's triangle (solids.py):
+// with the front surface it bounds the solid along the pixel's ray.
 //! include "lib_frame.wgsl"
 //! include "lib_mesh.wgsl"
 //! include "lib_pack.wgsl"
 //!if PRIMITIVE_INDEX
 enable primitive_index;
+//!endif
+//!if BACK
+//! include "storage_{STORAGE}.wgsl"
+
+// Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
+@group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
+@group(0) @binding(6) var ps_front_depth: texture_depth_2d;
 //!endif
 
 //!if SMOOTH
@@ -68,7 +79,30 @@ struct FsIn {
 //!if SMOOTH
     @location(1) normal: vec3f,
 //!endif
+//!if BACK
+    @builtin(position) frag: vec4f,
+    @builtin(front_facing) front_facing: bool,
+//!endif
 }
+
+//!if BACK
+// Whether this fragment is the back layer's candidate: a back face (of its mesh's
+// outward orientation) strictly behind the front layer, of the front's closed mesh.
+fn back_candidate(f: FsIn) -> bool {
+    let texel = vec2i(f.frag.xy);
+    if (!(f.frag.z < textureLoad(ps_front_depth, texel, 0))) {
+        return false;  // reverse-Z: behind is smaller; the front face itself is equal
+    }
+    let front = ps_load_id(texel);
+    if (front == 0u) {
+        return false;
+    }
+    let code = ps_tri_solid[triangle_index(f)];
+    let flipped = (code & 1u) == 1u;
+    return code != 0u && (code >> 1u) == (ps_tri_solid[front - 1u] >> 1u)
+        && f.front_facing == flipped;
+}
+//!endif
 
 //!if SMOOTH
 // The interpolated corner normal, renormalized (w = 1: written).
@@ -96,6 +130,11 @@ struct PackedOut {
 
 @fragment
 fn fs_main(f: FsIn) -> PackedOut {
+//!if BACK
+    if (!back_candidate(f)) {
+        discard;
+    }
+//!endif
     let tri = ps_mesh_triangle(triangle_index(f));
     let lo = ps_frame.box_min.xyz;
     let inv = ps_frame.box_inv_extent.xyz;
@@ -127,6 +166,11 @@ struct FloatOut {
 
 @fragment
 fn fs_main(f: FsIn) -> FloatOut {
+//!if BACK
+    if (!back_candidate(f)) {
+        discard;
+    }
+//!endif
     let tri = ps_mesh_triangle(triangle_index(f));
     var out: FloatOut;
     out.v0 = vec4f(tri.v0, 1.0);
@@ -150,6 +194,11 @@ struct IdOut {
 
 @fragment
 fn fs_main(f: FsIn) -> IdOut {
+//!if BACK
+    if (!back_candidate(f)) {
+        discard;
+    }
+//!endif
     var out: IdOut;
     out.id = triangle_index(f) + 1u;
 //!if SMOOTH

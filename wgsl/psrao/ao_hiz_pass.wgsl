@@ -24,6 +24,9 @@
 //! include "lib_patch.wgsl"
 //! include "lib_sampling.wgsl"
 //! include "storage_{STORAGE}.wgsl"
+//!if LAYERS
+//! include "lib_layers.wgsl"
+//!endif
 
 // Pyramid level l is mip l of in_hiz: (near, far) 1/depth per cell.
 @group(0) @binding(40) var in_hiz: texture_2d<f32>;
@@ -207,6 +210,21 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                     } else if ((sa > 0.0 && sb <= 0.0) || (sa <= 0.0 && sb > 0.0)) {
                         t_patch = ta + (tb - ta) * (sa / (sa - sb));
                     }
+//!if LAYERS
+                    // Behind the front plane all across: inside the solid wherever it
+                    // is also in front of the back plane (lib_layers.wgsl).
+                    let bp = textureLoad(in_back_position, cur, 0);
+                    if (t_patch == PS_BIG && sa <= 0.0 && sb <= 0.0 && bp.w != 0.0) {
+                        let bn = textureLoad(in_back_normal, cur, 0).xyz;
+                        let ba = dot(bn, s.o + ta * s.w - bp.xyz);
+                        let bb = dot(bn, s.o + tb * s.w - bp.xyz);
+                        if (ba > 0.0) {
+                            t_patch = ta;
+                        } else if (bb > 0.0) {
+                            t_patch = ta + (tb - ta) * (ba / (ba - bb));
+                        }
+                    }
+//!endif
                     exit_front = span.y == f_exit && sb > 0.0;
                 }
                 front_before = exit_front;

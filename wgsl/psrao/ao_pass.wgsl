@@ -10,6 +10,9 @@
 //! include "lib_march.wgsl"
 //! include "lib_sampling.wgsl"
 //! include "storage_{STORAGE}.wgsl"
+//!if LAYERS
+//! include "lib_layers.wgsl"
+//!endif
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -61,12 +64,25 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
         let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
         var last_id = own_id;
+//!if LAYERS
+        // The step's ray point: screen parameter g of the unclipped segment is ray
+        // fraction g wo / (g wo + (1 - g) we) (perspective-correct).
+        let g_end = ps_clip_to_rect(s0, ps_clip_to_pixel(clip_e, fsize), fsize);
+//!endif
         for (var k = 0u; k < n_steps; k++) {
             let f = (f32(k) + jitter) / f32(n_steps);
             let at = vec2i(floor(mix(s0, s1, f)));
             if (!ps_in_bounds(at, size)) {
                 break;  // left the screen: nothing more is known along this direction
             }
+//!if LAYERS
+            let g = f * g_end;
+            let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * clip_e.w);
+            if (ps_inside_solid(o + w * (reach * l), at)) {
+                occlusion += ps_hit_weight(reach * l, r);  // inside the texel's solid
+                break;
+            }
+//!endif
             let tri = ps_load_triangle(at);
             if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
                 continue;  // empty texel, or the triangle just tested, or our own

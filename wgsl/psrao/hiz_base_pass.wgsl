@@ -14,6 +14,12 @@
 @group(0) @binding(21) var in_normal: texture_2d<f32>;
 @group(0) @binding(40) var out_hiz: texture_storage_2d<rg32float, write>;
 @group(0) @binding(41) var out_patch: texture_storage_2d<rgba32float, write>;
+//!if LAYERS
+// The back layer's planes: where a texel holds a solid, the ray may be inside it
+// anywhere down to the back face, so the far bound reaches the back plane.
+@group(0) @binding(22) var in_back_position: texture_2d<f32>;
+@group(0) @binding(23) var in_back_normal: texture_2d<f32>;
+//!endif
 
 // Offset of neighbour k: left, right, up, down (the order of the mask bits).
 fn neighbour_offset(k: u32) -> vec2i {
@@ -71,5 +77,13 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     textureStore(out_patch, texel, packed);
     // bounds of the plane as the march decodes it, so the two agree
     let pt = ps_patch_unpack(packed);
-    textureStore(out_hiz, texel, vec4f(ps_patch_bounds(texel, pt.n, pt.d), 0.0, 0.0));
+    var bounds = ps_patch_bounds(texel, pt.n, pt.d);
+//!if LAYERS
+    let bp = textureLoad(in_back_position, texel, 0);
+    if (bp.w != 0.0) {
+        let bn = textureLoad(in_back_normal, texel, 0).xyz;
+        bounds.y = min(bounds.y, ps_patch_bounds(texel, bn, dot(bn, bp.xyz)).y);
+    }
+//!endif
+    textureStore(out_hiz, texel, vec4f(bounds, 0.0, 0.0));
 }

@@ -58,6 +58,18 @@ class Stats:
                 values.append(frame.timings_ms.get(name, 0.0))
 
 
+# views that show what only some settings make, and those settings
+VIEW_NEEDS = {
+    "iterations": {"method": "psrao", "march": "hierarchical"},
+    "back_depth": {"method": "psrao", "layers": 2},
+}
+
+
+def view_has_data(s) -> bool:
+    """Whether settings ``s`` make what their view shows (VIEW_NEEDS)."""
+    return all(getattr(s, k) == v for k, v in VIEW_NEEDS.get(s.view, {}).items())
+
+
 class GuiApp:
     """The inspector on a rendercanvas canvas (GLFW window or offscreen)."""
 
@@ -177,8 +189,8 @@ class GuiApp:
         """Validate panel changes with the settings description (as the CLI does)."""
         try:
             s = self.settings.replace(_source="gui", **changes)
-            if s.view == "iterations" and not (s.method == "psrao" and s.march == "hierarchical"):
-                # the heatmap has nothing to show for another march: back to the picture
+            if not view_has_data(s):
+                # the view has nothing to show for these settings: back to the picture
                 s = s.replace(_source="gui", view="final")
                 self.view = "final"
             self.settings = s
@@ -190,14 +202,12 @@ class GuiApp:
         if view == "ao" and "ao" not in self.renderer_effects():
             self.error("view 'ao' needs the effect \"ao\" in the scene's effects")
             return
-        if view == "iterations" and not (
-            self.settings.method == "psrao" and self.settings.march == "hierarchical"
-        ):
-            # the heatmap shows the hierarchical march's work: switch to it, and say so
-            self.settings = self.settings.replace(
-                _source="gui", method="psrao", march="hierarchical"
-            )
-            self.error("view 'iterations': switched to method psrao, march hierarchical")
+        needs = VIEW_NEEDS.get(view)
+        if needs and not view_has_data(self.settings.replace(_source="gui", view=view)):
+            # the view shows what only some settings make: switch to them, and say so
+            self.settings = self.settings.replace(_source="gui", **needs)
+            said = ", ".join(f"{k} {v}" for k, v in needs.items())
+            self.error(f"view '{view}': switched to {said}")
         self.view = view
         if view != ERROR_VIEW:
             self.settings = self.settings.replace(_source="gui", view=view)

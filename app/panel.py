@@ -151,7 +151,7 @@ class Inspector:
             if imgui.collapsing_header(
                 "Ambient occlusion", imgui.TreeNodeFlags_.default_open.value
             ):
-                for name in ("method", "storage", "march"):
+                for name in ("method", "storage", "march", "layers"):
                     self._setting(name, changes)
                 self._bits(changes)
                 for name in ("samples", "steps", "radius", "falloff", "blur"):

@@ -488,3 +488,17 @@ def test_iterations_view_switches_to_the_hierarchical_march_and_shows_a_heatmap(
     gui.app.apply({"march": "linear"})
     gui.draw()
     assert gui.app.settings.view == "final" and gui.app.view == "final"
+
+
+def test_back_layer_view_switches_to_two_layers(gui):
+    gui.reset()
+    assert "layers" in gui.app.inspector.rects
+    x0, y0, _, y1 = gui.rect("view_back_depth")
+    after = gui.click(x0 + 8, (y0 + y1) / 2)
+    s = gui.app.settings
+    assert (s.view, s.method, s.layers) == ("back_depth", "psrao", 2)
+    assert "back" in gui.app.frame.passes
+    assert gui.view_pixels(after).std() > 5
+    gui.app.apply({"layers": 1})
+    gui.draw()
+    assert gui.app.settings.view == "final"

@@ -52,13 +52,19 @@ def test_march_is_a_grid_dimension(grid):
     cfgs = bench.configs(g)
     for c in cfgs:
         # the label names the march: psrao/* is the thesis' linear march, psrao-h/* the new one
+        back = "+back" if c.layers == 2 else ""
         if c.method != "psrao":
             assert c.march == "linear" and c.march_column == "" and "/" not in c.label
+            assert c.layers == 1
         elif c.march == "linear":
-            assert c.label.startswith("psrao/") and c.steps in g.steps
+            assert c.label.startswith(f"psrao{back}/") and c.steps in g.steps
         else:
-            assert c.label.startswith("psrao-h/") and c.steps in g.caps
-    hier = [c for c in cfgs if c.march == "hierarchical"]
+            assert c.label.startswith(f"psrao-h{back}/") and c.steps in g.caps
+    # the back layer: both marches again over the back storages
+    two = [c for c in cfgs if c.layers == 2]
+    assert {c.march for c in two} == set(bench.MARCHES)
+    assert {c.label.split("/")[1] for c in two} == set(g.back_storages)
+    hier = [c for c in cfgs if c.march == "hierarchical" and c.layers == 1]
     assert {(c.samples, c.steps) for c in hier} == {(n, k) for n in g.samples for k in g.caps}
     assert {c.label.split("/")[1] for c in hier} == set(g.hierarchical_storages)
     # the triangle sweep times both marches of psrao
@@ -72,7 +78,8 @@ def test_march_is_a_grid_dimension(grid):
     # --marches linear drops the hierarchical runs everywhere
     lin = replace(g, marches=("linear",))
     assert not [c for c in bench.configs(lin) + bench.density_configs(lin) if c.march != "linear"]
-    assert len(bench.configs(lin)) == len(cfgs) - len(hier)
+    hier2 = [c for c in two if c.march == "hierarchical"]
+    assert len(bench.configs(lin)) == len(cfgs) - len(hier) - len(hier2)
 
 
 def test_density_sweep_spans_100_to_100k_triangles_of_one_bowl():
@@ -225,10 +232,11 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert 0 < int(r["pixels"]) <= int(r["width"]) * int(r["height"])
         assert int(r["frames"]) >= 5
         # the march column agrees with the label
-        want = {"psrao/": "linear", "psrao-h/": "hierarchical"}.get(
-            r["method"].split("/")[0] + "/" if "/" in r["method"] else "", ""
-        )
+        family = r["method"].split("/")[0].removesuffix("+back") + "/" if "/" in r["method"] else ""
+        want = {"psrao/": "linear", "psrao-h/": "hierarchical"}.get(family, "")
         assert r["march"] == want, r
+        # and the layers column the back layer's suffix
+        assert r["layers"] == ("" if not want else "2" if "+back/" in r["method"] else "1"), r
     hier = [r for r in rows if r["march"] == "hierarchical"]
     assert hier and {int(r["steps"]) for r in hier} == set(grid.caps)
 

@@ -19,6 +19,8 @@ MARCHES = ("linear", "hierarchical")
 #: the method label's prefix per march (runs.csv ``method``): ``psrao/packed32`` stays the
 #: thesis' linear march, ``psrao-h/packed32`` is the hierarchical one
 MARCH_PREFIX = {"linear": "psrao", "hierarchical": "psrao-h"}
+#: and with the back layer (``--layers 2``): ``psrao+back/packed32``, ``psrao-h+back/packed32``
+BACK_SUFFIX = "+back"
 
 
 @dataclass(frozen=True)
@@ -33,6 +35,8 @@ class Grid:
     marches: tuple[str, ...] = MARCHES  # psrao only
     caps: tuple[int, ...] = (16, 64, 256)  # hierarchical: iteration caps (its ``steps``)
     hierarchical_storages: tuple[str, ...] = ("packed32", "float", "triangle-id")
+    # psrao with the back layer (--layers 2), both marches, over these storages
+    back_storages: tuple[str, ...] = ("packed32", "float")
     sweep_samples: int = 16
     sweep_steps: int = 16
     sweep_cap: int = HIERARCHICAL_CAP  # the hierarchical march's cap in the triangle sweep
@@ -72,6 +76,7 @@ QUICK = Grid(
     triangle_counts=(1_000, 10_000, 100_000),
     caps=(16, 64),
     hierarchical_storages=("packed32", "float"),
+    back_storages=("packed32",),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
     density_size=(80, 60),
@@ -89,6 +94,7 @@ TINY = Grid(
     triangle_counts=(1_000, 4_000),
     caps=(8,),
     hierarchical_storages=("packed32",),
+    back_storages=("packed32",),
     sweep_samples=4,
     sweep_steps=4,
     sweep_cap=8,
@@ -117,12 +123,13 @@ class Config:
     samples: int
     steps: int
     march: str = "linear"  # psrao's march; the peers do not march
+    layers: int = 1  # psrao's scene layers (2: the back layer)
 
     @property
     def label(self) -> str:
         if self.method != "psrao":
             return self.method
-        prefix = MARCH_PREFIX[self.march]
+        prefix = MARCH_PREFIX[self.march] + (BACK_SUFFIX if self.layers == 2 else "")
         if self.storage == "packed":
             return f"{prefix}/packed{sum(self.bits)}"
         return f"{prefix}/{self.storage}"
@@ -150,24 +157,29 @@ def configs(grid: Grid) -> list[Config]:
     """Every configuration of one scene and resolution (steps only where a method reads them).
 
     psrao runs once per march of ``grid.marches``: linear over ``grid.storages`` x
-    ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``.
+    ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``;
+    and each march again with the back layer over ``grid.back_storages``.
     """
     out = []
     for method in grid.methods:
         if method == "psrao":
             plans = []
             if "linear" in grid.marches:
-                plans.append(("linear", grid.storages, grid.steps))
+                plans.append(("linear", grid.storages, grid.steps, 1))
             if "hierarchical" in grid.marches:
-                plans.append(("hierarchical", grid.hierarchical_storages, grid.caps))
+                plans.append(("hierarchical", grid.hierarchical_storages, grid.caps, 1))
+            if "linear" in grid.marches and grid.back_storages:
+                plans.append(("linear", grid.back_storages, grid.steps, 2))
+            if "hierarchical" in grid.marches and grid.back_storages:
+                plans.append(("hierarchical", grid.back_storages, grid.caps, 2))
         else:
             # exact G-buffer at the cheapest storage
             steps = grid.steps if uses_steps(method) else (grid.steps[0],)
-            plans = [("linear", ("triangle-id",), steps)]
-        for march, storages, steps in plans:
+            plans = [("linear", ("triangle-id",), steps, 1)]
+        for march, storages, steps, layers in plans:
             for key in storages:
                 storage, bits = storage_of(key)
                 for samples in grid.samples:
                     for st in steps:
-                        out.append(Config(method, storage, bits, samples, st, march))
+                        out.append(Config(method, storage, bits, samples, st, march, layers))
     return out

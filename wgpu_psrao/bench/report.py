@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .grid import MARCH_PREFIX
+from .grid import BACK_SUFFIX, MARCH_PREFIX
 
 THRESHOLDS = (0.05, 0.02)
 
@@ -23,6 +23,7 @@ CSV_FIELDS = [
     "storage",
     "bits",
     "march",
+    "layers",
     "samples",
     "steps",
     "frames",
@@ -85,8 +86,17 @@ PEER_NAMES = {"ssao": "SSAO", "hbao": "HBAO", "gtao": "GTAO", "alchemy": "Alchem
 OURS = "psrao"  # every label of psrao starts with it, in either march
 HIER = MARCH_PREFIX["hierarchical"] + "/"
 LINEAR = MARCH_PREFIX["linear"] + "/"
+HIER_BACK = MARCH_PREFIX["hierarchical"] + BACK_SUFFIX + "/"
+LINEAR_BACK = MARCH_PREFIX["linear"] + BACK_SUFFIX + "/"
 EVERY_BUDGET = "at or below at every budget"
-MARCH_NAMES = {LINEAR: "linear", HIER: "hierarchical"}
+MARCH_NAMES = {
+    LINEAR: "linear",
+    HIER: "hierarchical",
+    LINEAR_BACK: "linear, 2 layers",
+    HIER_BACK: "hierarchical, 2 layers",
+}
+#: psrao's families in the tables: each march, with one layer and with two
+FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK)
 
 
 def is_ours(method: str) -> bool:
@@ -238,7 +248,7 @@ def pareto_checks(groups: dict[str, list[dict]]) -> dict:
     for scene, rows in groups.items():
         peers = list(dict.fromkeys(r["method"] for r in rows if not is_ours(r["method"])))
         res = {}
-        for prefix in (HIER, LINEAR):
+        for prefix in FAMILIES:
             ours = family(rows, prefix)
             if ours:
                 res[prefix.rstrip("/")] = {
@@ -469,7 +479,7 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         sel = [r for r in rows if r["scene"] == scene]
         bp = best_within(screen_space_peers(sel), budget)
         bt = best_within([r for r in sel if r["method"] == RAY_TRACER], budget)
-        for prefix in (LINEAR, HIER):
+        for prefix in FAMILIES:
             ours = family(sel, prefix)
             if not ours:
                 continue
@@ -625,14 +635,16 @@ def _pyplot():
 def _colors(plt, methods: list[str]) -> dict:
     """One colour per method, shared by the two marches of one psrao storage."""
     cmap = plt.get_cmap("tab10")
-    base = {m: m.replace(HIER, LINEAR) for m in methods}
+    base = {m: m.replace(HIER, LINEAR).replace(BACK_SUFFIX, "") for m in methods}
     index = {b: i for i, b in enumerate(dict.fromkeys(base.values()))}
     return {m: cmap(index[base[m]] % 10) for m in methods}
 
 
 def _style(method: str) -> dict:
-    """Hierarchical psrao dashed, so the two marches of one storage read as a pair."""
-    return {"ls": "--"} if method.startswith(HIER) else {}
+    """Hierarchical psrao dashed, so the two marches of one storage read as a pair; the
+    back layer thicker."""
+    style = {"ls": "--"} if method.startswith((HIER, HIER_BACK)) else {}
+    return {**style, "lw": 2.6} if BACK_SUFFIX in method else style
 
 
 def plot_error_vs_time(report, path: Path) -> None:
@@ -664,8 +676,7 @@ def plot_error_vs_time(report, path: Path) -> None:
                     where="post",
                     color=colors[m],
                     label=m,
-                    lw=1.6,
-                    **_style(m),
+                    **{"lw": 1.6, **_style(m)},
                 )
             for th in THRESHOLDS:
                 ax.axhline(th, color="grey", lw=0.6, ls=":")

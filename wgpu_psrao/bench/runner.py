@@ -98,6 +98,7 @@ def settings_of(base, cfg: Config, width: int, height: int):
         samples=cfg.samples,
         steps=cfg.steps,
         march=cfg.march,
+        layers=cfg.layers,
     )
 
 
@@ -126,6 +127,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "storage": cfg.storage,
         "bits": sum(cfg.bits) if cfg.storage == "packed" else "",
         "march": cfg.march_column,
+        "layers": cfg.layers if cfg.method == "psrao" else "",
         "samples": cfg.samples,
         "steps": cfg.steps if uses_steps(cfg.method) else "",
         "frames": frames,

@@ -39,7 +39,8 @@ UI_RANGE = {
     "ambient": (0.0, 1.0),
     "accumulate": (1, 256),
 }
-LOG_SLIDERS = {"radius", "blur_depth_sigma"}
+LOG_SLIDERS = {"radius", "thickness", "blur_depth_sigma"}
+SCENE_SCALED = {"radius", "thickness"}  # slider range from the scene's size
 STORAGE_TEXTURES = ("tri_packed", "tri_v0", "tri_v1", "tri_v2", "tri_id")
 
 
@@ -91,7 +92,7 @@ class Inspector:
             lo, hi = UI_RANGE.get(name, (meta["lo"], meta["hi"]))
             flags = 0
             fmt = "%.3f"
-            if name == "radius":
+            if name in SCENE_SCALED:
                 size = self.app.scene_size
                 lo, hi = size * 1e-3, size * 2.0
                 fmt = "%.4g"
@@ -154,8 +155,11 @@ class Inspector:
                 for name in ("method", "storage", "march"):
                     self._setting(name, changes)
                 self._bits(changes)
-                for name in ("samples", "steps", "radius", "falloff", "blur"):
+                for name in ("samples", "steps", "radius", "thickness", "falloff", "blur"):
+                    # thickness: only vbao reads it
+                    imgui.begin_disabled(name == "thickness" and app.settings.method != "vbao")
                     self._setting(name, changes)
+                    imgui.end_disabled()
                 if app.settings.blur:
                     for name in ("blur_radius", "blur_depth_sigma", "blur_normal_power"):
                         self._setting(name, changes)

@@ -42,9 +42,7 @@ def main() -> None:
     ap.add_argument("--march", default="linear", choices=("linear", "hierarchical"))
     ap.add_argument("--out", default=None, help="write the markdown table here")
     a = ap.parse_args()
-    settings = load_scene().render_settings().replace(
-        width=a.width, height=a.height, march=a.march
-    )
+    settings = load_scene().render_settings().replace(width=a.width, height=a.height, march=a.march)
     rows, device = [], ""
     for n in range(len(EFFECTS), -1, -1):
         for effects in itertools.combinations(EFFECTS, n):

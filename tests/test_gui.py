@@ -208,6 +208,27 @@ def test_drag_radius_slider_reruns_ao_only_and_compiles_nothing(gui):
     assert np.abs(gui.view_pixels(after) - gui.view_pixels(before)).mean() > 1
 
 
+def test_thickness_slider_is_live_for_vbao_only(gui):
+    from wgpu_psrao.app.panel import ITEM_WIDTH
+
+    gui.reset()
+    t0 = gui.app.settings.thickness
+    x0, y0, _, y1 = gui.rect("thickness")
+    y = (y0 + y1) / 2
+    gui.drag(x0 + 0.3 * ITEM_WIDTH, y, x0 + 0.9 * ITEM_WIDTH, y)
+    assert gui.app.settings.thickness == t0  # greyed out: psrao does not read it
+    gui.app.apply({"method": "vbao"})
+    before = gui.draw()
+    x0, y0, _, y1 = gui.rect("thickness")
+    y = (y0 + y1) / 2
+    after = gui.drag(x0 + 0.3 * ITEM_WIDTH, y, x0 + 0.05 * ITEM_WIDTH, y)
+    assert gui.app.settings.thickness < t0 * 0.5
+    assert gui.app.frame.passes == ["ao", "blur_x", "blur_y", "composite"]
+    # thinner: light passes behind the occluders, the picture brightens
+    assert (gui.view_pixels(after) - gui.view_pixels(before)).mean() > 0.5
+    gui.reset()
+
+
 def test_view_change_reruns_only_the_composite(gui):
     gui.reset()
     before = gui.draw()

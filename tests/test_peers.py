@@ -1,9 +1,11 @@
-"""The peer AO methods (ssao, hbao, gtao, alchemy, rtao) on analytic scenes.
+"""The peer AO methods (ssao, hbao, gtao, vbao, alchemy, rtao) on analytic scenes.
 
 - An open plane: nothing occludes, every method must say so.
 - A 90-degree V-groove seen along its bisector: near the crease each method
   must match the ground truth within its documented bias
   (wgpu_psrao.passes.peers.GROOVE_BIAS, docs/bench.md "The peers").
+- vbao's point: with an unbounded thickness it is GTAO; with its default one it
+  has no halo around the thin pole of the bench scene ``thin``.
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ import numpy as np
 import pytest
 
 from wgpu_psrao import oracles
+from wgpu_psrao.bench import scene_path
 from wgpu_psrao.camera import Camera
 from wgpu_psrao.passes.peers import GROOVE_BIAS
 from wgpu_psrao.reference import reference_ao
+from wgpu_psrao.reference_cli import reference_for_renderer
 from wgpu_psrao.scene import Scene
 from wgpu_psrao.settings import METHODS, Settings
 
@@ -97,3 +101,44 @@ def test_groove_within_documented_bias(groove, method):
     lo, hi = GROOVE_BIAS[method]
     # the reference's own Monte Carlo error of the mean is ~1e-3; allow 0.01 of noise
     assert lo - 0.01 <= bias <= hi + 0.01, (method, bias)
+
+
+def test_vbao_without_a_thickness_bound_is_gtao(groove):
+    # a thickness far beyond the scene fills every sector below the highest horizon
+    # on each side: the bitmask integral is GTAO's slice integral (same slices, same
+    # samples); what is left is GTAO's per-slice normalization (vbao takes the ratio)
+    r, near, _, _ = groove
+    base = Settings(width=W, height=H, blur=False, samples=32, steps=16, radius=R)
+    r.render(settings=base.replace(method="gtao"), outputs=("ao",))
+    gtao = r.ao()[near].astype(np.float64)
+    r.render(settings=base.replace(method="vbao", thickness=1e3), outputs=("ao",))
+    deep = r.ao()[near].astype(np.float64)
+    r.render(settings=base.replace(method="vbao", thickness=0.02), outputs=("ao",))
+    shallow = r.ao()[near].astype(np.float64)
+    assert abs(deep.mean() - gtao.mean()) < 0.003, (deep.mean(), gtao.mean())
+    assert np.abs(deep - gtao).max() < 0.05
+    # ... and a thin one lets light through between the samples' intervals
+    assert shallow.mean() > deep.mean() + 0.05, (shallow.mean(), deep.mean())
+
+
+def test_vbao_has_no_halo_behind_a_thin_pole():
+    # bench scene "thin": a 6 cm pole 45 cm before a wall; GTAO's infinitely thick
+    # depth darkens the wall around it (too occluded), vbao's thickness does not
+    from wgpu_psrao import Renderer, load_scene
+
+    scene = load_scene(scene_path("thin"))
+    base = scene.render_settings().replace(
+        width=W, height=H, samples=16, steps=16, storage="triangle-id", blur=False
+    )
+    r = Renderer(scene, base)
+    r.render(settings=base.replace(method="gtao"), outputs=("ao", "surface"))
+    ref, mask = reference_for_renderer(r, base, rays=256, seed=1)
+    err = {}
+    for method in ("gtao", "vbao"):
+        r.render(settings=base.replace(method=method), outputs=("ao",))
+        e = r.ao().astype(np.float64)[mask] - ref.ao[mask]
+        err[method] = (float(np.abs(e).mean()), float(e.mean()))
+    # measured (64x48, 16 x 16, thickness 0.15): gtao 0.034 (bias -0.024), vbao 0.009
+    assert err["gtao"][1] < -0.01, err  # the halo
+    assert err["vbao"][0] < 0.5 * err["gtao"][0], err
+    assert abs(err["vbao"][1]) < 0.01, err

@@ -267,6 +267,7 @@ class Renderer:
         u["ambient"] = settings.ambient
         u["hiz_levels"] = hiz_levels((w, h))
         u["frame_index"] = getattr(self, "_frame_index", 0)
+        u["thickness"] = settings.thickness
         return u
 
     # ------------------------------------------------------- pipelines & c.

@@ -31,7 +31,7 @@ VIEWS = (
     "vertex2",
     "iterations",
 )
-METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
+METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
@@ -121,6 +121,19 @@ class Settings:
         shader=True,
         help="weight of a hit by its distance t: none (exact A(x)), linear 1 - t/R, "
         "quadratic 1 - (t/R)^2",
+    )
+    # 0.15: the least mean MAE of vbao over the four bench scenes (metre-sized
+    # solids, 6-7 cm poles) at 16 x 16, 96x72 (docs/bench.md, "The peers")
+    thickness: float = setting(
+        0.15,
+        lo=0.0,
+        hi=1e12,
+        units="world units",
+        stage="ao",
+        help="vbao: constant thickness of every depth sample (a sample occludes the sectors "
+        "between its front surface and that surface moved this far away from the eye); "
+        "small: light passes behind thin occluders (no halo) but solids look hollow; "
+        "large: GTAO",
     )
     seed: int = setting(0, lo=0, hi=2**32 - 1, stage="ao", help="seed of the per-pixel noise")
     accumulate: int = setting(

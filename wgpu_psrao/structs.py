@@ -104,6 +104,7 @@ FRAME_PARAMS = StructSpec(
         ("ambient", "f32", "composite: ambient share of the shading"),
         ("hiz_levels", "u32", "depth pyramid levels (hierarchical march)"),
         ("frame_index", "u32", "accumulation: frames already in the running AO mean"),
+        ("thickness", "f32", "vbao: constant thickness of every depth sample, world units"),
     ),
 )
 

@@ -12,7 +12,7 @@ REFERENCE_RAYS = 1024
 #: bits per axis for the packed storage, by total bits per vertex
 PACKED_BITS = {8: (3, 3, 2), 16: (6, 5, 5), 32: (11, 11, 10)}
 
-ALL_METHODS = ("psrao", "ssao", "hbao", "gtao", "alchemy", "rtao")
+ALL_METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 SCENES = ("default", "thin", "open", "bunny")
 MARCHES = ("linear", "hierarchical")
 

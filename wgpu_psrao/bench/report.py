@@ -81,7 +81,14 @@ DENSITY_FIELDS = [
     "reference_noise_mae",
 ]
 
-PEER_NAMES = {"ssao": "SSAO", "hbao": "HBAO", "gtao": "GTAO", "alchemy": "Alchemy", "rtao": "RTAO"}
+PEER_NAMES = {
+    "ssao": "SSAO",
+    "hbao": "HBAO",
+    "gtao": "GTAO",
+    "vbao": "VBAO",
+    "alchemy": "Alchemy",
+    "rtao": "RTAO",
+}
 OURS = "psrao"  # every label of psrao starts with it, in either march
 HIER = MARCH_PREFIX["hierarchical"] + "/"
 LINEAR = MARCH_PREFIX["linear"] + "/"

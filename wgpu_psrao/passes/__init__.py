@@ -24,7 +24,7 @@ from .blur import BlurPass
 from .composite import CompositePass
 from .hiz import HizPass
 from .occlusion import AoPass
-from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass
+from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass, VbaoPass
 from .rtao import RtaoPass
 from .surface import SurfacePass
 from .triangle import TrianglePass
@@ -36,6 +36,7 @@ AO_PASSES: dict[str, type[Pass]] = {
     "ssao": SsaoPass,
     "hbao": HbaoPass,
     "gtao": GtaoPass,
+    "vbao": VbaoPass,
     "alchemy": AlchemyPass,
     "rtao": RtaoPass,
 }

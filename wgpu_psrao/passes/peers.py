@@ -10,6 +10,7 @@ each implements and how samples, steps and radius map onto it.
 | ssao    | kernel points    | unused                | kernel radius (world)  |
 | hbao    | directions       | steps per direction   | world, projected       |
 | gtao    | slices           | samples per side      | world, projected       |
+| vbao    | slices           | samples per side      | world, projected       |
 | alchemy | spiral taps      | unused                | world, projected disk  |
 """
 
@@ -26,6 +27,9 @@ GROOVE_BIAS: dict[str, tuple[float, float]] = {
     "ssao": (0.15, 0.25),  # measured +0.19..+0.20: short kernel points cannot reach
     "hbao": (-0.05, 0.0),  # measured -0.019: uniform, not cosine, solid-angle measure
     "gtao": (-0.02, 0.03),  # measured +0.009: cosine-weighted slices, near exact
+    # measured +0.009 at the default thickness 0.15 (+0.020 at 0.1, +0.09 at 0.05):
+    # GTAO's integral, plus light between the samples' thickness intervals
+    "vbao": (-0.01, 0.03),
     "alchemy": (-0.27, -0.18),  # measured -0.22..-0.23: its 1/|v|^2 weight near the crease
     "rtao": (-0.01, 0.01),  # measured +0.001..+0.003: the reference's estimator
 }
@@ -70,6 +74,12 @@ class GtaoPass(ScreenSpacePass):
     shader = "gtao_pass.wgsl"
 
 
+class VbaoPass(ScreenSpacePass):
+    """GTAO with a visibility bitmask and a constant thickness (Therrien et al. 2023)."""
+
+    shader = "vbao_pass.wgsl"
+
+
 class AlchemyPass(ScreenSpacePass):
     """Alchemy AO / scalable ambient obscurance (McGuire et al. 2011, 2012)."""
 
@@ -86,4 +96,4 @@ class AlchemyPass(ScreenSpacePass):
         return {"SAO_SIGMA": float(self.SIGMA)}
 
 
-__all__ = ["AlchemyPass", "GtaoPass", "HbaoPass", "ScreenSpacePass", "SsaoPass"]
+__all__ = ["AlchemyPass", "GtaoPass", "HbaoPass", "ScreenSpacePass", "SsaoPass", "VbaoPass"]

@@ -1,0 +1,161 @@
+// VBAO pass (compute): GTAO with a visibility bitmask (Therrien, Levesque,
+// Gilet 2023, "Screen Space Indirect Lighting with Visibility Bitmask").
+// The slice set-up is GTAO's (gtao_pass.wgsl): per slice the view vector v and
+// the slice direction e1 span a plane, the normal projected into it has angle
+// gamma from v and length |n_p|. Where GTAO keeps one horizon per side (every
+// occluder infinitely thick), VBAO splits the hemisphere around n_p, angles
+// gamma - pi/2 .. gamma + pi/2 from v, into 32 equal sectors (one u32) and lets
+// each sample occlude only the sectors between its front horizon, the angle of
+// the sample S, and its back horizon, the angle of S moved away from the eye by
+// the constant thickness T (along -v, which keeps it in the slice plane: the
+// paper's "back = front + thickness"). Light passes behind a thin occluder, so
+// the halo of GTAO around a pole in front of a wall goes away; a solid thicker
+// than T lets light through behind its front surface (too open).
+// Each unoccluded sector adds its cosine-weighted share, the integral of GTAO's
+// slice integrand over it:
+//     a = |n_p| * sum_{k unoccluded} G(theta_{k+1}) - G(theta_k),
+//     G(t) = int_0^t cos(x - gamma) |sin x| dx = sign(t) * iarc(t),
+// so with one contiguous horizon per side it is GTAO's slice integral exactly.
+// A = sum of the slices' a / sum of their unoccluded a (a ratio estimator):
+// GTAO's mean of a over slices reaches 1 on an open plane only on average over
+// the slice rotation (|n_p| (cos gamma + gamma sin gamma) per slice), which the
+// clamp to 1 turns into up to 3% false occlusion at grazing angles; the ratio is
+// exactly 1 there and converges to the same A.
+// A sector counts as occluded when its test point, at (k + u) / 32 of the
+// hemisphere with u uniform per pixel and slice, lies in a sample's interval:
+// unbiased over the noise, where the paper's floor/ceil rounding (any sector
+// touched) over-occludes by up to a sector per interval and marks the sector at
+// the tangent plane on every open plane through float rounding.
+// Mapping as GTAO: samples = slices; steps = samples per side at s^2 * projected
+// radius, at least 1.3 px; a sample farther than R is ignored (falloff none) or
+// its two horizon cosines are lerped towards the tangent plane by the falloff
+// weight, as GTAO lerps its horizon. Samples are exact G-buffer points on the
+// stored triangle's plane (ps_ss_surface_point).
+//! include "lib_screen.wgsl"
+
+const VB_SECTORS: u32 = 32u;
+
+// int_0^theta cos(x - gamma) |sin x| dx for theta = gamma + delta, |gamma|,
+// |delta| <= pi/2: XeGTAO's iarc times sign(theta) (the integrand's |sin x|).
+// cos(2 theta - gamma) = cos(gamma + 2 delta), every sin/cos argument in [-pi, pi].
+fn vb_cdf(cg: f32, sg: f32, gamma: f32, delta: f32) -> f32 {
+    let theta = gamma + delta;
+    let c2 = cg * cos(2.0 * delta) - sg * sin(2.0 * delta);
+    return sign(theta) * (cg + 2.0 * theta * sg - c2) * 0.25;
+}
+
+// The sectors (bits k) whose test point (k + u) / 32 lies in [lo, hi], both in
+// units of the hemisphere (0: gamma - pi/2, 1: gamma + pi/2).
+fn vb_sector_bits(lo: f32, hi: f32, u: f32) -> u32 {
+    let n = f32(VB_SECTORS);
+    let first = max(ceil(lo * n - u), 0.0);
+    let last = min(floor(hi * n - u), n - 1.0);
+    if (!(first <= last)) {
+        return 0u;
+    }
+    let a = u32(first);
+    let b = u32(last);
+    return (0xffffffffu >> (31u - b)) & (0xffffffffu << a);
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
+        return;
+    }
+    let texel = px.texel;
+    let size = ps_frame.size;
+    let p = px.position.xyz;
+    let nrm4 = px.normal;
+    let n = nrm4.xyz;
+    let v = -normalize(p);  // towards the eye (the origin)
+    let right = ps_ss_right();
+    let up = ps_ss_up();
+    let r = ps_frame.radius;
+    let thickness = ps_frame.thickness;
+    let radius_px = r * ps_ss_pixels_per_unit(nrm4.w);
+    let slices = max(ps_frame_counts.samples, 1u);
+    let steps = max(ps_frame_counts.steps, 1u);
+    let centre = vec2f(gid.xy) + 0.5;
+    let h = ps_ss_noise(gid.xy);
+    let rot = ps_unit(ps_pcg(h));
+    let min_px = min(1.3, radius_px);
+    var visibility = 0.0;
+    var full = 0.0;
+    for (var sl = 0u; sl < slices; sl++) {
+        // phi in [-pi/2, pi/2): half a turn covers every slice plane
+        let phi = (fract((f32(sl) + rot) / f32(slices)) - 0.5) * PS_PI;
+        let omega = vec2f(cos(phi), sin(phi));  // pixel space, y down
+        let dir_w = omega.x * right - omega.y * up;
+        let ortho = dir_w - dot(dir_w, v) * v;
+        let e1 = normalize(ortho);  // in the slice, perpendicular to v, towards +omega
+        let axis = cross(e1, v);
+        let np = n - axis * dot(n, axis);
+        let np_len = length(np);
+        if (!(np_len > 1e-6)) {
+            continue;  // normal along the slice axis: the slice has no weight
+        }
+        let cos_n = clamp(dot(np, v) / np_len, 0.0, 1.0);
+        let gamma = select(-1.0, 1.0, dot(np, e1) >= 0.0) * acos(cos_n);
+        // horizon cosines of the tangent plane on each side: angles gamma +- pi/2
+        let low_pos = -sin(gamma);
+        let low_neg = sin(gamma);
+        let lo_angle = gamma - 0.5 * PS_PI;  // sector 0 starts here
+        let jitter = ps_unit(ps_pcg(h + sl * 0x68bc21ebu));
+        let u = ps_unit(ps_pcg(h ^ (sl * 0x2c1b3c6du + 0x297a2d39u)));
+        var occluded = 0u;
+        for (var k = 0u; k < steps; k++) {
+            var s = (f32(k) + jitter) / f32(steps);
+            s = s * s;
+            let off = max(s * radius_px, min_px);
+            for (var side = 0u; side < 2u; side++) {
+                let positive = side == 0u;
+                let sgn = select(-1.0, 1.0, positive);
+                let spx = centre + sgn * off * omega;
+                let at = vec2i(floor(spx));
+                if (!ps_in_bounds(at, size)) {
+                    continue;
+                }
+                if (ps_ss_position(at).w == 0.0) {
+                    continue;
+                }
+                let front = ps_ss_surface_point(spx, at) - p;
+                let dist = length(front);
+                let wgt = ps_hit_weight(dist, r);
+                if (!(dist > 0.0) || !(wgt > 0.0)) {
+                    continue;
+                }
+                let back = front - v * thickness;
+                let low = select(low_neg, low_pos, positive);
+                let cf = mix(low, dot(front / dist, v), wgt);
+                let cb = mix(low, dot(normalize(back), v), wgt);
+                // signed angles from v: + side positive; the back horizon is
+                // always farther from v than the front one
+                let tf = sgn * acos(clamp(cf, -1.0, 1.0));
+                let tb = sgn * acos(clamp(cb, -1.0, 1.0));
+                let lo = (min(tf, tb) - lo_angle) / PS_PI;
+                let hi = (max(tf, tb) - lo_angle) / PS_PI;
+                occluded |= vb_sector_bits(lo, hi, u);
+            }
+        }
+        // cosine-weighted visibility of the unoccluded sectors
+        let cg = cos(gamma);
+        let sg = sin(gamma);
+        let width = PS_PI / f32(VB_SECTORS);
+        var g0 = vb_cdf(cg, sg, gamma, -0.5 * PS_PI);
+        let g_lo = g0;
+        var slice = 0.0;
+        for (var b = 0u; b < VB_SECTORS; b++) {
+            let g1 = vb_cdf(cg, sg, gamma, -0.5 * PS_PI + f32(b + 1u) * width);
+            if ((occluded & (1u << b)) == 0u) {
+                slice += g1 - g0;
+            }
+            g0 = g1;
+        }
+        visibility += np_len * slice;
+        full += np_len * (g0 - g_lo);
+    }
+    let a = select(1.0, visibility / full, full > 0.0);
+    textureStore(out_ao, texel, vec4f(clamp(a, 0.0, 1.0)));
+}

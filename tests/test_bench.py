@@ -34,10 +34,11 @@ def test_configs_cover_the_grid():
     cfgs = bench.configs(bench.QUICK)
     labels = {c.label for c in cfgs}
     assert {"psrao/packed8", "psrao/packed32", "psrao/float", "psrao/triangle-id"} <= labels
-    assert {"ssao", "hbao", "gtao", "alchemy", "rtao"} <= labels
+    assert {"ssao", "hbao", "gtao", "vbao", "alchemy", "rtao"} <= labels
     # steps are swept only where the method reads them
     assert len({c.steps for c in cfgs if c.method == "ssao"}) == 1
-    assert len({c.steps for c in cfgs if c.method == "gtao"}) == len(bench.QUICK.steps)
+    for method in ("gtao", "vbao"):
+        assert len({c.steps for c in cfgs if c.method == method}) == len(bench.QUICK.steps)
     full = bench.FULL
     assert min(full.samples) == 1 and max(full.samples) == 64
     assert min(full.steps) == 1 and max(full.steps) == 32
@@ -281,7 +282,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
             group = [{**r, "sum_pass_ms": r["ms"]} for r in group]
         for march, prefix in (("psrao-h", "psrao-h/"), ("psrao", "psrao/")):
             ours = [r for r in group if r["method"].startswith(prefix)]
-            for peer in ("ssao", "hbao", "gtao", "alchemy", "rtao"):
+            for peer in ("ssao", "hbao", "gtao", "vbao", "alchemy", "rtao"):
                 want = bench.front_check(ours, [r for r in group if r["method"] == peer])
                 got = checks["pareto"][scene][march][peer]
                 assert got["budgets"] == want["budgets"]

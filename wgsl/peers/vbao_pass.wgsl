@@ -36,12 +36,11 @@
 const VB_SECTORS: u32 = 32u;
 
 // int_0^theta cos(x - gamma) |sin x| dx for theta = gamma + delta, |gamma|,
-// |delta| <= pi/2: XeGTAO's iarc times sign(theta) (the integrand's |sin x|).
-// cos(2 theta - gamma) = cos(gamma + 2 delta), every sin/cos argument in [-pi, pi].
-fn vb_cdf(cg: f32, sg: f32, gamma: f32, delta: f32) -> f32 {
-    let theta = gamma + delta;
-    let c2 = cg * cos(2.0 * delta) - sg * sin(2.0 * delta);
-    return sign(theta) * (cg + 2.0 * theta * sg - c2) * 0.25;
+// |delta| <= pi/2: XeGTAO's iarc times sign(theta) (the integrand's |sin x|),
+// from cg, sg = cos, sin gamma and c2d, s2d = cos, sin 2 delta:
+// cos(2 theta - gamma) = cos(gamma + 2 delta).
+fn vb_cdf(cg: f32, sg: f32, theta: f32, c2d: f32, s2d: f32) -> f32 {
+    return sign(theta) * (cg + 2.0 * theta * sg - (cg * c2d - sg * s2d)) * 0.25;
 }
 
 // The sectors (bits k) whose test point (k + u) / 32 lies in [lo, hi], both in
@@ -139,15 +138,24 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 occluded |= vb_sector_bits(lo, hi, u);
             }
         }
-        // cosine-weighted visibility of the unoccluded sectors
+        // cosine-weighted visibility of the unoccluded sectors; the sector
+        // boundaries delta_b = -pi/2 + b pi/32 step 2 delta by a fixed rotation
+        // (32 steps: a few ulp of drift, no sin/cos per sector)
         let cg = cos(gamma);
         let sg = sin(gamma);
         let width = PS_PI / f32(VB_SECTORS);
-        var g0 = vb_cdf(cg, sg, gamma, -0.5 * PS_PI);
+        let rc = cos(2.0 * width);
+        let rs = sin(2.0 * width);
+        var c2d = -1.0;  // 2 delta_0 = -pi
+        var s2d = 0.0;
+        var g0 = vb_cdf(cg, sg, lo_angle, c2d, s2d);
         let g_lo = g0;
         var slice = 0.0;
         for (var b = 0u; b < VB_SECTORS; b++) {
-            let g1 = vb_cdf(cg, sg, gamma, -0.5 * PS_PI + f32(b + 1u) * width);
+            let c_next = c2d * rc - s2d * rs;
+            s2d = s2d * rc + c2d * rs;
+            c2d = c_next;
+            let g1 = vb_cdf(cg, sg, lo_angle + f32(b + 1u) * width, c2d, s2d);
             if ((occluded & (1u << b)) == 0u) {
                 slice += g1 - g0;
             }

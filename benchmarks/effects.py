@@ -1,6 +1,7 @@
 """Benchmark: the time each effect costs, i.e. what skipping its passes saves.
 
-    python benchmarks/effects.py [--width 320 --height 240 --frames 7] [--march M] [--out FILE]
+    python benchmarks/effects.py [--width 320 --height 240 --frames 7] [--march M] [--layers N]
+                                [--out FILE]
 
 Renders the default scene once per subset of effects, re-running every pass
 each frame, and reports the median (and range) of frames 2..N of each pass and
@@ -40,9 +41,14 @@ def main() -> None:
     ap.add_argument("--height", type=int, default=240)
     ap.add_argument("--frames", type=int, default=7)
     ap.add_argument("--march", default="linear", choices=("linear", "hierarchical"))
+    ap.add_argument("--layers", type=int, default=1, choices=(1, 2))
     ap.add_argument("--out", default=None, help="write the markdown table here")
     a = ap.parse_args()
-    settings = load_scene().render_settings().replace(width=a.width, height=a.height, march=a.march)
+    settings = (
+        load_scene()
+        .render_settings()
+        .replace(width=a.width, height=a.height, march=a.march, layers=a.layers)
+    )
     rows, device = [], ""
     for n in range(len(EFFECTS), -1, -1):
         for effects in itertools.combinations(EFFECTS, n):
@@ -55,10 +61,11 @@ def main() -> None:
     full = rows[0][3]
     lines = [
         f"Default scene, {a.width}x{a.height}, "
-        f"{settings.samples} samples x {settings.effective_steps} steps ({a.march} march), "
+        f"{settings.samples} samples x {settings.effective_steps} steps "
+        f"({a.march} march, {a.layers} layer(s)), "
         f"median of {a.frames - 1} frames after a warm-up frame, on {device}.",
         f"Command: `python benchmarks/effects.py --width {a.width} --height {a.height} "
-        f"--frames {a.frames} --march {a.march}`",
+        f"--frames {a.frames} --march {a.march} --layers {a.layers}`",
         "",
         "| effects | passes that ran (median ms) | frame ms (median) | [min .. max] "
         "| saved vs all | GPU memory |",

@@ -442,12 +442,18 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     storages = sorted({r["method"].split("/", 1)[1] for r in rows if is_ours(r["method"])})
     marches = [MARCH_NAMES[p] for p in (LINEAR, HIER) if family(rows, p)]
+    back = ", each also with the back layer" if family(rows, LINEAR_BACK) else ""
+    present = [m for m in PEER_NAMES if any(r["method"] == m for r in rows)]
+    names = [
+        "a BVH ray tracer on the GPU (RTAO)" if m == RAY_TRACER else PEER_NAMES[m] for m in present
+    ]
+    peer_list = _join(names) if names else "no peer"
     text = [
         "## What accuracy costs in time",
         "",
         f"`psrao bench` sweeps methods (psrao with the {' and the '.join(marches)} march "
-        f"in {len(storages)} storage variants, SSAO, HBAO, GTAO, Alchemy AO and a BVH ray "
-        f"tracer on the GPU, all in this renderer over the same first pass) x samples x steps "
+        f"in {len(storages)} storage variants{back}, {peer_list}, all in this renderer over "
+        f"the same first pass) x samples x steps "
         f"x {_n(len({(r['width'], r['height']) for r in report.rows}), 'resolution')} x "
         f"{_n(len(scenes), 'scene')}, plus a density sweep (one hemisphere bowl at "
         f"{_n(len({r['triangles'] for r in report.density_rows}), 'tessellation')}), "

@@ -55,6 +55,12 @@ from .structs import FRAME_PARAMS, MARCH_STATS
 SUBMIT_MODES = ("auto", "frame", "pass")
 
 
+# Most passes one frame times with GPU timestamps (two queries each): a frame has
+# at most 10 (triangle, surface, back, back_surface, hiz, ao, accumulate, blur_x,
+# blur_y, composite).
+MAX_TIMED_PASSES = 16
+
+
 @dataclass
 class FrameResult:
     """What one render did: the passes that ran, their times, what the GPU holds."""
@@ -138,9 +144,11 @@ class Renderer:
         self.res.buffer("sync", 16, _usage("COPY_SRC"))
         if self.ctx.has_timestamps:
             self._query_set = self.device.create_query_set(
-                label="psrao:timestamps", type="timestamp", count=16
+                label="psrao:timestamps", type="timestamp", count=2 * MAX_TIMED_PASSES
             )
-            self.res.buffer("timestamps", 16 * 8, _usage("QUERY_RESOLVE", "COPY_SRC"))
+            self.res.buffer(
+                "timestamps", 2 * MAX_TIMED_PASSES * 8, _usage("QUERY_RESOLVE", "COPY_SRC")
+            )
         self.settings = (settings or scene.render_settings()).validate()
         self.camera = scene.camera
         self.set_scene(scene)
@@ -525,25 +533,17 @@ class Renderer:
         """Every pass in one command buffer, one submission, one wait."""
         import wgpu
 
-        use_ts = self.ctx.has_timestamps and len(names) <= 8  # 16 queries
+        use_ts = self.ctx.has_timestamps and len(names) <= MAX_TIMED_PASSES
         enc = self.device.create_command_encoder(label="psrao:frame")
         for i, name in enumerate(names):
-            tw = None
-            if use_ts:
-                tw = {
-                    "query_set": self._query_set,
-                    "beginning_of_pass_write_index": 2 * i,
-                    "end_of_pass_write_index": 2 * i + 1,
-                }
-            p = self.pass_for(name, plan)
-            p.prepare(self, plan)
-            _device_call(lambda enc=enc, tw=tw, p=p: p.encode(self, plan, enc, tw), name)
+            self._encode_pass(enc, plan, name, i if use_ts else None)
         if use_ts:
+            nbytes = 2 * MAX_TIMED_PASSES * 8
             if "timestamps_read" not in self.res:  # a resize releases it
-                self.res.buffer("timestamps_read", 16 * 8, _usage("MAP_READ", "COPY_DST"))
+                self.res.buffer("timestamps_read", nbytes, _usage("MAP_READ", "COPY_DST"))
             readback = self.res.get("timestamps_read")
             enc.resolve_query_set(self._query_set, 0, 2 * len(names), self.res.get("timestamps"), 0)
-            enc.copy_buffer_to_buffer(self.res.get("timestamps"), 0, readback, 0, 16 * 8)
+            enc.copy_buffer_to_buffer(self.res.get("timestamps"), 0, readback, 0, nbytes)
         cmd = _device_call(enc.finish, "frame")
         t0 = time.perf_counter()
         self.device.queue.submit([cmd])
@@ -562,23 +562,27 @@ class Renderer:
             return {}, {}, "frame", "frame", queue_ms
         return stamps, {}, "timestamp", "frame", queue_ms
 
+    def _encode_pass(self, enc, plan: FramePlan, name: str, slot: int | None) -> None:
+        """Prepare and encode one pass; ``slot`` i times it with queries 2i, 2i + 1."""
+        tw = None
+        if slot is not None:
+            tw = {
+                "query_set": self._query_set,
+                "beginning_of_pass_write_index": 2 * slot,
+                "end_of_pass_write_index": 2 * slot + 1,
+            }
+        p = self.pass_for(name, plan)
+        p.prepare(self, plan)
+        _device_call(lambda: p.encode(self, plan, enc, tw), name)
+
     def _run_passes(self, plan: FramePlan, names: list[str], trusted: bool):
         """One submission per pass, each waited for: per-pass wall-clock times."""
         q = self.device.queue
-        use_ts = self.ctx.has_timestamps and names and len(names) <= 8
+        use_ts = self.ctx.has_timestamps and names and len(names) <= MAX_TIMED_PASSES
         wall: dict[str, float] = {}
         for i, name in enumerate(names):
             enc = self.device.create_command_encoder(label=f"psrao:{name}")
-            tw = None
-            if use_ts:
-                tw = {
-                    "query_set": self._query_set,
-                    "beginning_of_pass_write_index": 2 * i,
-                    "end_of_pass_write_index": 2 * i + 1,
-                }
-            p = self.pass_for(name, plan)
-            p.prepare(self, plan)
-            _device_call(lambda enc=enc, tw=tw, p=p: p.encode(self, plan, enc, tw), name)
+            self._encode_pass(enc, plan, name, i if use_ts else None)
             cmd = _device_call(enc.finish, name)
             t0 = time.perf_counter()
             q.submit([cmd])

@@ -47,8 +47,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let nrm4 = px.normal;
     let n = nrm4.xyz;
     let v = -normalize(p);  // towards the eye (the origin)
-    let right = ps_ss_right();
-    let up = ps_ss_up();
     let r = ps_frame.radius;
     let radius_px = r * ps_ss_pixels_per_unit(nrm4.w);
     let slices = max(ps_frame_counts.samples, 1u);
@@ -59,15 +57,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let min_px = min(1.3, radius_px);
     var visibility = 0.0;
     for (var sl = 0u; sl < slices; sl++) {
-        // phi in [-pi/2, pi/2): half a turn covers every slice plane
-        let phi = (fract((f32(sl) + rot) / f32(slices)) - 0.5) * PS_PI;
-        let omega = vec2f(cos(phi), sin(phi));  // pixel space, y down
-        let dir_w = omega.x * right - omega.y * up;
-        let ortho = dir_w - dot(dir_w, v) * v;
-        let e1 = normalize(ortho);  // in the slice, perpendicular to v, towards +omega
-        let axis = cross(e1, v);
-        let np = n - axis * dot(n, axis);
-        let np_len = length(np);
+        let frame = ps_ss_slice(sl, slices, rot, v, n);
+        let omega = frame.omega;
+        let e1 = frame.e1;
+        let np = frame.np;
+        let np_len = frame.np_len;
         if (!(np_len > 1e-6)) {
             visibility += 1.0;  // normal along the slice axis: the slice sees nothing
             continue;

@@ -76,3 +76,26 @@ fn ps_ss_surface_point(px: vec2f, texel: vec2i) -> vec3f {
     }
     return sp.xyz;
 }
+
+// One slice of a horizon-based peer (GTAO, vbao: Jimenez, Wu, Pesce, Jarabo 2016,
+// "Practical Real-Time Strategies for Accurate Indirect Occlusion"): slice sl of
+// `slices`, rotated by `rot` in [0, 1); its screen direction omega (pixels, y
+// down, phi in [-pi/2, pi/2): half a turn covers every slice plane), the unit
+// direction e1 in the slice perpendicular to the view vector v (towards +omega),
+// and the normal n projected into the slice plane with its length.
+struct PsSlice {
+    omega: vec2f,
+    e1: vec3f,
+    np: vec3f,
+    np_len: f32,
+}
+
+fn ps_ss_slice(sl: u32, slices: u32, rot: f32, v: vec3f, n: vec3f) -> PsSlice {
+    let phi = (fract((f32(sl) + rot) / f32(slices)) - 0.5) * PS_PI;
+    let omega = vec2f(cos(phi), sin(phi));
+    let dir_w = omega.x * ps_ss_right() - omega.y * ps_ss_up();
+    let e1 = normalize(dir_w - dot(dir_w, v) * v);
+    let axis = cross(e1, v);
+    let np = n - axis * dot(n, axis);
+    return PsSlice(omega, e1, np, length(np));
+}

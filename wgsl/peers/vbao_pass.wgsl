@@ -69,8 +69,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let nrm4 = px.normal;
     let n = nrm4.xyz;
     let v = -normalize(p);  // towards the eye (the origin)
-    let right = ps_ss_right();
-    let up = ps_ss_up();
     let r = ps_frame.radius;
     let thickness = ps_frame.thickness;
     let radius_px = r * ps_ss_pixels_per_unit(nrm4.w);
@@ -83,15 +81,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     var visibility = 0.0;
     var full = 0.0;
     for (var sl = 0u; sl < slices; sl++) {
-        // phi in [-pi/2, pi/2): half a turn covers every slice plane
-        let phi = (fract((f32(sl) + rot) / f32(slices)) - 0.5) * PS_PI;
-        let omega = vec2f(cos(phi), sin(phi));  // pixel space, y down
-        let dir_w = omega.x * right - omega.y * up;
-        let ortho = dir_w - dot(dir_w, v) * v;
-        let e1 = normalize(ortho);  // in the slice, perpendicular to v, towards +omega
-        let axis = cross(e1, v);
-        let np = n - axis * dot(n, axis);
-        let np_len = length(np);
+        let frame = ps_ss_slice(sl, slices, rot, v, n);
+        let omega = frame.omega;
+        let e1 = frame.e1;
+        let np = frame.np;
+        let np_len = frame.np_len;
         if (!(np_len > 1e-6)) {
             continue;  // normal along the slice axis: the slice has no weight
         }

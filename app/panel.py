@@ -33,6 +33,7 @@ GREEN = imgui.ImVec4(0.5, 0.9, 0.5, 1.0)
 UI_RANGE = {
     "samples": (1, 64),
     "steps": (0, 256),
+    "guard_band": (-1, 64),
     "blur_radius": (1, 16),
     "blur_depth_sigma": (1e-3, 1.0),
     "blur_normal_power": (0.0, 64.0),
@@ -152,7 +153,7 @@ class Inspector:
             if imgui.collapsing_header(
                 "Ambient occlusion", imgui.TreeNodeFlags_.default_open.value
             ):
-                for name in ("method", "storage", "march", "layers"):
+                for name in ("method", "storage", "march", "layers", "guard_band"):
                     self._setting(name, changes)
                 self._bits(changes)
                 for name in ("samples", "steps", "radius", "thickness", "falloff", "blur"):

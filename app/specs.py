@@ -43,6 +43,7 @@ GUI_SPECS: dict[str, dict[str, Any]] = {
 LABELS = {
     "samples": "kernel size",
     "steps": "march steps (0 = auto)",
+    "guard_band": "guard band px (-1 = auto)",
     "bits": "bits x / y / z",
     "blur_radius": "blur radius",
     "blur_depth_sigma": "blur depth sigma",

@@ -34,7 +34,14 @@ def test_linear_march_is_bit_identical_to_the_thesis_march():
         name, storage = key.split("/")
         scene = load_scene() if name == "default" else load_scene(scene_path(name))
         s = scene.render_settings().replace(
-            width=64, height=48, samples=8, steps=16, storage=storage, blur=False, seed=3
+            width=64,
+            height=48,
+            samples=8,
+            steps=16,
+            storage=storage,
+            blur=False,
+            seed=3,
+            guard_band=0,  # the thesis' frame: the image alone
         )
         assert s.march == "linear"
         r = Renderer(scene, s)
@@ -111,7 +118,12 @@ def hierarchical_frame(scene_name="default", size=(75, 53)):
     """A hierarchical frame at an odd size (the pyramid's padding and odd levels)."""
     scene = load_scene(scene_path(scene_name))
     s = scene.render_settings().replace(
-        width=size[0], height=size[1], samples=4, march="hierarchical", storage="float"
+        width=size[0],
+        height=size[1],
+        samples=4,
+        march="hierarchical",
+        storage="float",
+        guard_band=0,  # the pyramid of the image alone (the guard band: test_guard.py)
     )
     r = Renderer(scene, s)
     r.render(outputs=("ao", "surface"))
@@ -256,7 +268,7 @@ def test_bad_march_settings_exit_2_with_one_line(tmp_path, flags, needle):
 
 def test_the_frame_holds_the_pyramid_only_for_the_hierarchical_march():
     scene = load_scene()
-    s = scene.render_settings().replace(width=40, height=30, samples=2)
+    s = scene.render_settings().replace(width=40, height=30, samples=2, guard_band=0)
     r = Renderer(scene, s)
     r.render(outputs=("ao",))
     assert "hiz" not in r.res and "hiz_patch" not in r.res

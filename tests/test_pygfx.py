@@ -161,7 +161,7 @@ def test_the_bridge_sees_each_mesh_where_pygfx_draws_it():
     r = ao.renderer
     names = [m.name for m in r.scene.meshes]
     assert len(names) == 1 + 2 + 3 + 1  # floor, box, knot, 3 instances, quad; not hidden
-    tri = r.read_texture("tri_id").astype(np.int64) - 1
+    tri = r.image_view(r.read_texture("tri_id")).astype(np.int64) - 1
     mesh = np.searchsorted(r.mesh_offsets, tri, side="right") - 1
     colour_of_mesh = np.array([0, 1, 2, 3, 3, 3, 4])
     psrao_ids = np.where(tri < 0, -1, colour_of_mesh[np.clip(mesh, 0, None)])

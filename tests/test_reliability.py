@@ -307,7 +307,9 @@ def test_image_over_the_texture_limit_is_refused():
     ctx = create_context(limits={"max-texture-dimension-2d": 256})
     r = Renderer(load_scene(), Settings(width=300, height=20, samples=1, steps=1), context=ctx)
     with pytest.raises(
-        InputError, match="300x20 exceeds this device's max-texture-dimension-2d 256"
+        InputError,
+        match=r"300x20 \(306x26 with the 3-texel guard band\) exceeds this device's "
+        r"max-texture-dimension-2d 256",
     ):
         r.render()
     assert not any(n in r.res for n in ("color", "ao", "tri_packed"))  # nothing allocated

@@ -141,6 +141,8 @@ def metadata(renderer, frame, settings) -> dict:
         "right-handed view space looking down -z",
         "settings": settings.as_dict(),
         "steps_used": settings.effective_steps,
+        # texels the first passes rendered beyond each image edge (the setting resolved)
+        "guard_band": renderer.guard_band(settings),
         # the hierarchical march's counts: directions the iteration cap cut short
         "march": renderer.march_stats(),
         "effects": list(renderer.scene.effects),

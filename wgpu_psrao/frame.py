@@ -15,6 +15,13 @@ from .settings import Settings
 # "shading_normal": the interpolated vertex normals of the composite's Lambert term
 OUTPUTS = ("image", "ao", "surface", "shading_normal")
 
+
+# textures on the render grid (the image and the guard band around it); the rest
+# (the AO, its blur and mean, the colour) are on the image's grid
+def on_render_grid(name: str) -> bool:
+    return not (name.startswith("ao") or name == "color")
+
+
 # prefix of the back layer's resources (the front layer's names after it)
 BACK = "back_"
 
@@ -66,6 +73,13 @@ class FramePlan:
     method: str = "psrao"
     march: str = "linear"  # psrao's march (settings.MARCHES)
     layers: int = 1  # psrao's scene layers (2: the back layer)
+    guard: int = 0  # guard band: extra texels on every side of the first passes
+
+    @property
+    def render_size(self) -> tuple[int, int]:
+        """The first passes' grid: the image and the guard band around it."""
+        return (self.size[0] + 2 * self.guard, self.size[1] + 2 * self.guard)
+
     accumulate: bool = False  # a running mean of the AO over frames (settings.accumulate > 1)
     smooth: bool = False  # the triangle pass writes interpolated vertex normals
 
@@ -148,8 +162,14 @@ def pass_writes(name: str, storage: str, smooth: bool = False) -> tuple[str, ...
 
 
 def make_plan(
-    settings: Settings, effects: tuple[str, ...], outputs: tuple[str, ...], primitive_index: bool
+    settings: Settings,
+    effects: tuple[str, ...],
+    outputs: tuple[str, ...],
+    primitive_index: bool,
+    guard: int | None = None,
 ) -> FramePlan:
+    """The plan of a frame; ``guard`` is the guard band in texels once resolved (an
+    auto band depends on the camera: Renderer.guard_band), else the setting's."""
     for o in outputs:
         if o not in OUTPUTS:
             raise culprit("outputs", f"unknown output {o!r} (known: {', '.join(OUTPUTS)})")
@@ -197,6 +217,7 @@ def make_plan(
         method=settings.method,
         march=settings.march,
         layers=settings.layers,
+        guard=max(settings.guard_band, 0) if guard is None else guard,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
     )

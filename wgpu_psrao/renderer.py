@@ -16,6 +16,7 @@ is "frame" where timestamps are trusted, else "pass".
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -23,7 +24,7 @@ import numpy as np
 
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
-from .frame import MIPMAPPED, OUTPUTS, TEXTURES, FramePlan, make_plan, pass_writes
+from .frame import MIPMAPPED, OUTPUTS, TEXTURES, FramePlan, make_plan, on_render_grid, pass_writes
 from .gpu import (
     FORMAT_BYTES,
     GpuContext,
@@ -245,6 +246,19 @@ class Renderer:
         step = ext.astype(np.float64) / levels
         return float(np.linalg.norm(step)) + float_term
 
+    def guard_band(self, settings: Settings) -> int:
+        """The guard band in texels: the setting, or for -1 (auto) the AO radius
+        projected at the distance of the camera's target, rounded up, at most 1/16 of
+        the image's larger side (occluders farther out than that rarely reach into the
+        image; the band costs every first pass (1 + 2g/W)(1 + 2g/H) of its pixels)."""
+        if settings.guard_band >= 0:
+            return settings.guard_band
+        cam = self.camera
+        d = float(np.linalg.norm(np.subtract(cam.target, cam.eye)))
+        px_per_unit = 0.5 * settings.height / (d * math.tan(math.radians(cam.fov_y) / 2))
+        cap = max(settings.width, settings.height) // 16
+        return int(min(math.ceil(settings.radius * px_per_unit), cap))
+
     def frame_params(self, settings: Settings) -> np.ndarray:
         w, h = settings.width, settings.height
         cam = self.camera
@@ -254,9 +268,18 @@ class Renderer:
         corners = self._box_corners() - np.asarray(cam.eye)
         depths = corners @ cam.basis()[2]
         proj = cam.projection(w / h, near, far)
+        rx, ry, rz = cam.ray_vectors(w / h)
+        g = self.guard_band(settings)
+        if g:
+            # The guard band widens the frustum by g pixels on every side, keeping the
+            # pixel size: the image's pixel centres stay where they were.
+            sx, sy = (w + 2 * g) / w, (h + 2 * g) / h
+            proj = proj.copy()
+            proj[0, 0] /= sx
+            proj[1, 1] /= sy
+            rx, ry = rx * sx, ry * sy
         view_proj = proj @ cam.view_rotation()
         u["view_proj"] = view_proj.T.astype(np.float32)  # numpy [col][row] = WGSL column-major
-        rx, ry, rz = cam.ray_vectors(w / h)
         u["ray_x"][:3], u["ray_y"][:3], u["ray_z"][:3] = rx, ry, rz
         u["box_min"][:3] = lo
         u["box_extent"][:3] = ext
@@ -264,7 +287,8 @@ class Renderer:
         light = np.asarray(self.scene.light_dir, dtype=np.float64)
         u["light_dir"][:3] = light / np.linalg.norm(light)
         u["bits"][:3] = settings.bits
-        u["size"] = (w, h)
+        u["size"] = (w + 2 * g, h + 2 * g)  # the render grid
+        u["guard"] = g
         u["samples"], u["radius"] = settings.samples, settings.radius
         u["steps"] = settings.effective_steps
         u["self_offset"] = self.self_offset(settings)
@@ -277,7 +301,7 @@ class Renderer:
         u["blur_depth_sigma"] = settings.blur_depth_sigma
         u["blur_normal_power"] = settings.blur_normal_power
         u["ambient"] = settings.ambient
-        u["hiz_levels"] = hiz_levels((w, h))
+        u["hiz_levels"] = hiz_levels((w + 2 * g, h + 2 * g))
         u["frame_index"] = getattr(self, "_frame_index", 0)
         u["thickness"] = settings.thickness
         return u
@@ -335,15 +359,17 @@ class Renderer:
     # ---------------------------------------------------------------- textures
     def _ensure_textures(self, plan: FramePlan) -> None:
         max_dim = self.ctx.limits.get("max-texture-dimension-2d", 8192)
-        w, h = plan.size
+        w, h = plan.render_size
         if w > max_dim or h > max_dim:
+            band = f" ({w}x{h} with the {plan.guard}-texel guard band)" if plan.guard else ""
             raise culprit(
                 "--width/--height",
-                f"{w}x{h} exceeds this device's max-texture-dimension-2d {max_dim}",
+                f"{plan.size[0]}x{plan.size[1]}{band} exceeds this device's "
+                f"max-texture-dimension-2d {max_dim}",
             )
-        if plan.size != self._textures_size:
+        if (plan.size, plan.guard) != self._textures_size:
             self.res.release_all(keep={"frame", "sync", "positions", "indices", "timestamps"})
-            self._textures_size = plan.size
+            self._textures_size = (plan.size, plan.guard)
             self._bind_groups.clear()
             self._signatures.clear()
         wanted = plan.textures()
@@ -354,7 +380,7 @@ class Renderer:
         for name in wanted:
             if name not in self.res:
                 fmt = TEXTURES[name]
-                size, mips = texture_shape(name, plan.size)
+                size, mips = texture_shape(name, plan)
                 self.res.texture(name, size, fmt, _texture_usage(fmt), mips=mips)
                 self._bind_groups.clear()
                 # a new texture holds nothing yet: the pass that writes it must run
@@ -371,14 +397,16 @@ class Renderer:
     @staticmethod
     def memory_estimate(plan: FramePlan) -> dict[str, int]:
         """Bytes each texture of ``plan`` needs, computed before allocating."""
-        return {name: _texture_bytes(name, plan.size) for name in plan.textures()}
+        return {name: _texture_bytes(name, plan) for name in plan.textures()}
 
     # ------------------------------------------------------------------ render
     def plan(
         self, settings: Settings | None = None, outputs: tuple[str, ...] = ("image",)
     ) -> FramePlan:
         s = settings or self.settings
-        plan = make_plan(s, self.scene.effects, outputs, self.ctx.has_primitive_index)
+        plan = make_plan(
+            s, self.scene.effects, outputs, self.ctx.has_primitive_index, self.guard_band(s)
+        )
         if plan not in self._checked_plans:
             check_plan(self, plan)
             self._checked_plans.add(plan)
@@ -607,8 +635,10 @@ class Renderer:
 
     # ---------------------------------------------------------------- readback
     def read_texture(self, name: str) -> np.ndarray:
+        """A frame texture's level 0 as numpy, its whole grid (G-buffer textures include
+        the guard band: ``image_view`` crops them to the image)."""
         fmt = TEXTURES[name]
-        w, h = self._textures_size
+        w, h = self.res.get(name).size[:2]
         bpp = FORMAT_BYTES[fmt]
         data = self.device.queue.read_texture(
             {"texture": self.res.get(name)},
@@ -665,12 +695,20 @@ class Renderer:
         raw = plan.ao_raw if plan is not None else "ao"
         return self.read_texture("ao_blurred" if blurred else raw).copy()
 
+    def image_view(self, arr: np.ndarray) -> np.ndarray:
+        """The image's part of a render-grid array (without the guard band)."""
+        g = self.plan().guard
+        if not g:
+            return arr
+        w, h = self.settings.width, self.settings.height
+        return arr[g : g + h, g : g + w]
+
     def shading_normal(self) -> np.ndarray:
         """(H, W, 3) float32: the unit interpolated vertex normal the final picture is
         shaded with, on the camera's side of the geometric normal (0 where masked out)."""
-        sn = self.read_texture("shading_normal")[..., :3].astype(np.float32)
-        nrm = self.read_texture("normal")
-        pos = self.read_texture("position")
+        sn = self.image_view(self.read_texture("shading_normal"))[..., :3].astype(np.float32)
+        nrm = self.image_view(self.read_texture("normal"))
+        pos = self.image_view(self.read_texture("position"))
         geo = nrm[..., :3]
         mask = pos[..., 3] > 0.5
         length = np.linalg.norm(sn, axis=-1, keepdims=True)
@@ -699,8 +737,8 @@ class Renderer:
 
     def surface(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """mask (H, W) bool, world position (H, W, 3) float32, unit normal (H, W, 3) float32."""
-        pos = self.read_texture("position")
-        nrm = self.read_texture("normal")
+        pos = self.image_view(self.read_texture("position"))
+        nrm = self.image_view(self.read_texture("normal"))
         mask = pos[..., 3] > 0.5
         world = pos[..., :3].astype(np.float64) + np.asarray(self.camera.eye, dtype=np.float64)
         world[~mask] = 0.0
@@ -709,15 +747,16 @@ class Renderer:
         return mask, world.astype(np.float32), normal
 
 
-def texture_shape(name: str, size: tuple[int, int]) -> tuple[tuple[int, int], int]:
-    """(level-0 size, mip levels) of a frame texture for an image of ``size``."""
+def texture_shape(name: str, plan: FramePlan) -> tuple[tuple[int, int], int]:
+    """(level-0 size, mip levels) of a frame texture of ``plan``: the G-buffer on the
+    render grid (the guard band included), the AO and the colour on the image's."""
     if name in MIPMAPPED:
-        return hiz_size(size), hiz_levels(size)
-    return size, 1
+        return hiz_size(plan.render_size), hiz_levels(plan.render_size)
+    return (plan.render_size if on_render_grid(name) else plan.size), 1
 
 
-def _texture_bytes(name: str, size: tuple[int, int]) -> int:
-    shape, mips = texture_shape(name, size)
+def _texture_bytes(name: str, plan: FramePlan) -> int:
+    shape, mips = texture_shape(name, plan)
     return texture_bytes(shape, TEXTURES[name], mips)
 
 

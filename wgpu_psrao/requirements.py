@@ -68,7 +68,7 @@ def plan_limits(renderer, plan: FramePlan) -> dict[str, tuple[int, str]]:
     at_least("max-compute-invocations-per-workgroup", wx * wy, "8x8 compute workgroups")
     at_least("max-compute-workgroup-size-x", wx, "8x8 compute workgroups")
     at_least("max-compute-workgroup-size-y", wy, "8x8 compute workgroups")
-    w, h = plan.size
+    w, h = plan.render_size
     at_least(
         "max-compute-workgroups-per-dimension",
         (max(w, h) + wx - 1) // wx,

@@ -112,6 +112,18 @@ class Settings:
         "skipped through a depth pyramid, a closed per-texel surface); for hierarchical, "
         "--steps caps the traversal iterations per direction",
     )
+    guard_band: int = setting(
+        -1,
+        lo=-1,
+        hi=256,
+        units="px",
+        stage="triangle",
+        help="the first passes render this many extra texels on every side with a widened "
+        "projection, so the AO sees occluders just outside the image; the image, the "
+        "exports and their pixel grid stay as without it. 0 = none; -1 = auto: the AO "
+        "radius projected at the distance of the camera's target, at most 1/16 of the "
+        "image's larger side",
+    )
     layers: int = setting(
         1,
         lo=1,

@@ -105,6 +105,7 @@ FRAME_PARAMS = StructSpec(
         ("hiz_levels", "u32", "depth pyramid levels (hierarchical march)"),
         ("frame_index", "u32", "accumulation: frames already in the running AO mean"),
         ("thickness", "f32", "vbao: constant thickness of every depth sample, world units"),
+        ("guard", "u32", "guard band: extra texels on every side of the render grid"),
     ),
 )
 

@@ -112,7 +112,10 @@ class Pass:
 
 
 class ComputePass(Pass):
-    """A full-screen compute pass with 8x8 workgroups."""
+    """A full-screen compute pass with 8x8 workgroups, over the image's grid or, for the
+    passes that build or read the G-buffer itself, the render grid (guard band included)."""
+
+    render_grid = False
 
     def create_pipeline(self, r: Renderer, plan: FramePlan):
         import wgpu
@@ -134,6 +137,6 @@ class ComputePass(Pass):
         cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
         cp.set_pipeline(pipeline)
         cp.set_bind_group(0, bind_group)
-        w, h = plan.size
+        w, h = plan.render_size if self.render_grid else plan.size
         cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
         cp.end()

@@ -96,7 +96,7 @@ class HizPass(ComputePass):
 
     def encode(self, r, plan, encoder, timestamp_writes) -> None:
         base_pipeline, reduce_pipeline = r.pipeline(self, plan)
-        sizes = mip_sizes(hiz_size(plan.size), hiz_levels(plan.size))
+        sizes = mip_sizes(hiz_size(plan.render_size), hiz_levels(plan.render_size))
         # The base pass writes mip 0 through a single-mip view (a storage binding
         # must name one mip).
         base_group = r.bind_group(self, plan, base_pipeline, views={"hiz": {"mip_level_count": 1}})

@@ -38,6 +38,7 @@ class AoPass(ComputePass):
     name = "ao"
     shader = "ao_pass.wgsl"
     stage = "ao"
+    render_grid = True  # G-buffer reads and projections there; the AO on the image's grid
 
     @staticmethod
     def _hierarchical(plan) -> bool:

@@ -46,6 +46,7 @@ class ScreenSpacePass(ComputePass):
 
     name = "ao"
     stage = "ao"
+    render_grid = True  # as psrao's AO pass: reads the render grid, writes the image's
     uses_steps = True  # whether the steps setting changes what the pass computes
 
     def bindings(self, plan):

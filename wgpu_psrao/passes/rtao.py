@@ -24,6 +24,7 @@ class RtaoPass(ComputePass):
     name = "ao"
     shader = "rtao_pass.wgsl"
     stage = "ao"
+    render_grid = True  # as every AO pass: reads the render grid, writes the image's
     uses_steps = False
 
     def __init__(self) -> None:

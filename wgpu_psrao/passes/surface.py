@@ -9,6 +9,7 @@ class SurfacePass(ComputePass):
     name = "surface"
     shader = "surface_pass.wgsl"
     stage = "surface"
+    render_grid = True
 
     def bindings(self, plan):
         out = [FRAME_BINDING, *MESH_BINDINGS, *storage_bindings(plan.storage)]

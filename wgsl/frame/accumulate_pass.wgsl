@@ -11,7 +11,7 @@
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_frame.size;
+    let size = ps_image_size();
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }

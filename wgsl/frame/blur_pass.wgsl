@@ -13,13 +13,14 @@ override AXIS: u32 = 0u;
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_frame.size;
+    let size = ps_image_size();  // the AO's grid; the normals are the render grid's
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }
     let texel = vec2i(gid.xy);
+    let g = ps_guard();
     let centre = textureLoad(in_ao, texel, 0).x;
-    let nz = textureLoad(in_normal, texel, 0);
+    let nz = textureLoad(in_normal, texel + g, 0);
     if (nz.w <= 0.0) {
         textureStore(out_ao, texel, vec4f(centre));
         return;
@@ -34,7 +35,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         if (!ps_in_bounds(at, size)) {
             continue;
         }
-        let tap = textureLoad(in_normal, at, 0);
+        let tap = textureLoad(in_normal, at + g, 0);
         if (tap.w <= 0.0) {
             continue;
         }

@@ -38,20 +38,21 @@ fn heat(x: f32) -> vec3f {
 @group(0) @binding(40) var out_color: texture_storage_2d<rgba8unorm, write>;
 
 fn background(texel: vec2i) -> vec3f {
-    let v = f32(texel.y) / f32(ps_frame.size.y);
+    let v = f32(texel.y) / f32(ps_image_size().y);
     return mix(vec3f(0.78, 0.82, 0.88), vec3f(0.52, 0.56, 0.62), v);
 }
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_frame.size;
+    let size = ps_image_size();  // the image's grid; the G-buffer is at texel + guard
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }
     let texel = vec2i(gid.xy);
+    let gtexel = texel + ps_guard();
     var color = vec3f(0.0);
 //!if READS_NORMAL
-    let nz = textureLoad(in_normal, texel, 0);
+    let nz = textureLoad(in_normal, gtexel, 0);
     let covered = nz.w > 0.0;
 //!endif
 //!if READS_AO
@@ -63,7 +64,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if SMOOTH
         // The shading normal on the camera's side of the surface, as the geometric
         // normal is (a two-sided surface seen from behind flips both).
-        let sn = textureLoad(in_shading_normal, texel, 0).xyz;
+        let sn = textureLoad(in_shading_normal, gtexel, 0).xyz;
         let ns = select(nz.xyz, select(sn, -sn, dot(sn, nz.xyz) < 0.0), dot(sn, sn) > 0.5);
         let lambert = max(dot(ns, ps_frame.light_dir.xyz), 0.0);
 //!else
@@ -102,13 +103,13 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if VIEW_BACK_DEPTH
     // The back layer's view depth on the depth view's scale; red where the texel
     // has no back face of its closed mesh (open meshes, other objects behind).
-    let back = textureLoad(in_back_normal, texel, 0);
+    let back = textureLoad(in_back_normal, gtexel, 0);
     let bspan = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
     let bv = 1.0 - clamp((back.w - ps_frame.depth_lo) / bspan, 0.0, 1.0);
     color = select(select(vec3f(0.45, 0.1, 0.1), vec3f(bv), back.w > 0.0), background(texel) * 0.3, !covered);
 //!endif
 //!if VIEW_IDS
-    let tri = ps_load_triangle(texel);
+    let tri = ps_load_triangle(gtexel);
     if (tri.id != 0u) {
         let hsh = ps_pcg(tri.id);
         color = vec3f(f32(hsh & 255u), f32((hsh >> 8u) & 255u), f32((hsh >> 16u) & 255u)) / 255.0;
@@ -116,7 +117,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!endif
 //!if VIEW_VERTEX
     // Like the thesis' figure 3.4: the stored vertex as a colour in the packing box.
-    let tri = ps_load_triangle(texel);
+    let tri = ps_load_triangle(gtexel);
     if (tri.id != 0u) {
         let v = array<vec3f, 3>(tri.v0, tri.v1, tri.v2)[{VERTEX_INDEX}];
         color = clamp((v - ps_frame.box_min.xyz) * ps_frame.box_inv_extent.xyz, vec3f(0.0), vec3f(1.0));

@@ -25,28 +25,33 @@ fn ps_hit_weight(t: f32, r: f32) -> f32 {
     return 1.0;
 }
 
-// An AO pass's pixel: its texel, camera-relative point (w = 1 where covered) and
+// An AO pass's pixel: its texel in the render grid (guard band included: where
+// every G-buffer read and every projection is), the texel of the AO it writes
+// (the image's grid), its camera-relative point (w = 1 where covered) and
 // geometric normal (w = view depth).
 struct PsAoPixel {
     texel: vec2i,
+    out: vec2i,
     position: vec4f,
     normal: vec4f,
 }
 
 // Reads the pixel's surface. False, with nothing more to do, outside the image
-// and on the background, whose AO (1: open) is then written: background pixels
-// cost nothing.
+// (the guard band has no AO of its own) and on the background, whose AO (1:
+// open) is then written: background pixels cost nothing. The dispatch covers the
+// render grid, so `gid` is a render texel.
 fn ps_ao_pixel(gid: vec3u, px: ptr<function, PsAoPixel>) -> bool {
-    let size = ps_frame.size;
-    if (gid.x >= size.x || gid.y >= size.y) {
+    let texel = vec2i(gid.xy);
+    let out = texel - ps_guard();
+    let image = vec2i(ps_image_size());
+    if (out.x < 0 || out.y < 0 || out.x >= image.x || out.y >= image.y) {
         return false;
     }
-    let texel = vec2i(gid.xy);
     let position = textureLoad(in_position, texel, 0);
     if (position.w == 0.0) {
-        textureStore(out_ao, texel, vec4f(1.0));
+        textureStore(out_ao, out, vec4f(1.0));
         return false;
     }
-    *px = PsAoPixel(texel, position, textureLoad(in_normal, texel, 0));
+    *px = PsAoPixel(texel, out, position, textureLoad(in_normal, texel, 0));
     return true;
 }

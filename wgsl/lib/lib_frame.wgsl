@@ -9,6 +9,18 @@
 // docs/reliability.md). Storage loads are not inlined.
 @group(0) @binding(3) var<storage, read> ps_frame_counts: FrameParams;
 
+// The guard band (--guard-band): the first passes render `guard` extra texels on
+// every side (ps_frame.size is that render size, the projection widened to it);
+// the AO, the blur, the accumulation and the image keep the image's own size
+// and grid. A G-buffer texel of image pixel q is at q + guard.
+fn ps_guard() -> vec2i {
+    return vec2i(i32(ps_frame.guard), i32(ps_frame.guard));
+}
+
+fn ps_image_size() -> vec2u {
+    return ps_frame.size - 2u * vec2u(ps_frame.guard);
+}
+
 // Secondary-ray origin offset along the normal at camera-relative point p: the
 // error bound of the stored geometry (self_offset, from the CPU: quantization
 // and float32 rounding of the scene) plus float32 rounding at |p| (a few ulp).

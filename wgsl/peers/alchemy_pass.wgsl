@@ -64,5 +64,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     }
     // 5 sigma R / (N R^6) * sum_raw with sum_raw = R^6 * sum (f normalised above).
     let a = max(0.0, 1.0 - sum * r * (5.0 * SAO_SIGMA / f32(samples)));
-    textureStore(out_ao, texel, vec4f(a));
+    textureStore(out_ao, px.out, vec4f(a));
 }

@@ -108,5 +108,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let d0 = max(-acos(clamp(hc_neg, -1.0, 1.0)) - gamma, -PS_PI * 0.5);
         visibility += np_len * (iarc(gamma, d0) + iarc(gamma, d1));
     }
-    textureStore(out_ao, texel, vec4f(clamp(visibility / f32(slices), 0.0, 1.0)));
+    textureStore(out_ao, px.out, vec4f(clamp(visibility / f32(slices), 0.0, 1.0)));
 }

@@ -42,7 +42,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let dirs = max(ps_frame_counts.samples, 1u);
     let steps = max(ps_frame_counts.steps, 1u);
     if (radius_px < 1.0) {
-        textureStore(out_ao, texel, vec4f(1.0));  // the paper: radius under a pixel
+        textureStore(out_ao, px.out, vec4f(1.0));  // the paper: radius under a pixel
         return;
     }
     let step_px = radius_px / f32(steps + 1u);
@@ -93,5 +93,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             }
         }
     }
-    textureStore(out_ao, texel, vec4f(clamp(1.0 - ao / f32(dirs), 0.0, 1.0)));
+    textureStore(out_ao, px.out, vec4f(clamp(1.0 - ao / f32(dirs), 0.0, 1.0)));
 }

@@ -55,5 +55,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             occlusion += smoothstep(0.0, 1.0, r / max(abs(depth - zs), 1e-30));
         }
     }
-    textureStore(out_ao, texel, vec4f(clamp(1.0 - occlusion / f32(samples), 0.0, 1.0)));
+    textureStore(out_ao, px.out, vec4f(clamp(1.0 - occlusion / f32(samples), 0.0, 1.0)));
 }

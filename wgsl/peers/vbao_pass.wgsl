@@ -159,5 +159,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         full += np_len * (g0 - g_lo);
     }
     let a = select(1.0, visibility / full, full > 0.0);
-    textureStore(out_ao, texel, vec4f(clamp(a, 0.0, 1.0)));
+    textureStore(out_ao, px.out, vec4f(clamp(a, 0.0, 1.0)));
 }

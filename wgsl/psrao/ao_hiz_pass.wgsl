@@ -280,8 +280,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     var px: PsAoPixel;
     if (!ps_ao_pixel(gid, &px)) {
 //!if ITERATIONS
-        if (gid.x < ps_frame.size.x && gid.y < ps_frame.size.y) {
-            textureStore(out_iterations, vec2i(gid.xy), vec4f(0.0));
+        let out = vec2i(gid.xy) - ps_guard();
+        if (all(out >= vec2i(0)) && all(vec2u(out) < ps_image_size())) {
+            textureStore(out_iterations, out, vec4f(0.0));
         }
 //!endif
         return;
@@ -339,13 +340,13 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         cut += select(0u, 1u, res.cut);
     }
     let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
-    textureStore(out_ao, texel, vec4f(ao));
+    textureStore(out_ao, px.out, vec4f(ao));
     if (cut > 0u) {
         atomicAdd(&ps_march_stats.cut_short, cut);
     }
     atomicAdd(&ps_march_stats.pixels, 1u);
     atomicMax(&ps_march_stats.max_iterations, iterations);
 //!if ITERATIONS
-    textureStore(out_iterations, texel, vec4f(f32(iterations) / f32(samples)));
+    textureStore(out_iterations, px.out, vec4f(f32(iterations) / f32(samples)));
 //!endif
 }

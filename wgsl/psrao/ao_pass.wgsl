@@ -96,5 +96,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         }
     }
     let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
-    textureStore(out_ao, texel, vec4f(ao));
+    textureStore(out_ao, px.out, vec4f(ao));
 }

@@ -353,6 +353,13 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert rt_cell == (f"{bt['mae']:.4f}" if bt else "-")
         if best and bp:  # bold where psrao is at least as accurate as every screen-space peer
             assert cell.startswith("**") == (float(cell.strip("*")) <= bp["mae"] + 5e-5), line
+    # what the guard band and the back layer cost, per scene
+    hidden = summary["checks"]["hidden"]
+    assert [h["variant"] for h in hidden] == [v[0] for v in bench.runner.HIDDEN_VARIANTS]
+    assert hidden[0]["guard_band"] == 0 and hidden[1]["guard_band"] > 0
+    assert hidden[0]["back_ms"] == 0 and hidden[2]["back_ms"] > 0
+    assert hidden[2]["gpu_memory_bytes"] > hidden[1]["gpu_memory_bytes"] > 0
+    assert "## What the guard band and the back layer cost" in table
     assert "bench [" in capsys.readouterr().err  # the progress bar
 
 

@@ -153,6 +153,7 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
         "density": rp.density_check(report.density_rows),
         "triangles": rp.triangle_check(report.triangle_rows),
         "cost": rp.cost_check(report.cost_rows),
+        "hidden": report.layer_rows,
     }
     if report.rows:
         big = [r for r in report.rows if (r["width"], r["height"]) == res]

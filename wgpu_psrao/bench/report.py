@@ -31,6 +31,10 @@ CSV_FIELDS = [
     "surface_ms",
     "ao_ms",
     "blur_ms",
+    "back_ms",
+    "hiz_ms",
+    "guard_band",
+    "gpu_memory_bytes",
     "sum_pass_ms",
     "frame_ms",
     "timing_gap_ms",
@@ -361,6 +365,29 @@ def cost_check(rows: list[dict]) -> dict | None:
     }
 
 
+def hidden_markdown(rows: list[dict]) -> list[str]:
+    """What the guard band and the back layer cost, per scene (issue 11)."""
+    if not rows:
+        return []
+    lines = [
+        "## What the guard band and the back layer cost",
+        "",
+        "psrao, linear march, packed32, per scene at the table's resolution "
+        "(median of the timed frames; guard band in texels per side).",
+        "",
+        "| scene | variant | guard band | triangle ms | back + back_surface ms | AO ms "
+        "| sum of passes ms | GPU memory MiB |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['scene']} | {r['variant']} | {r['guard_band']} | {r['triangle_ms']:.1f} | "
+            f"{r['back_ms']:.1f} | {r['ao_ms']:.1f} | {r['sum_pass_ms']:.1f} | "
+            f"{r['gpu_memory_bytes'] / 2**20:.2f} |"
+        )
+    return [*lines, ""]
+
+
 def checks_markdown(checks: dict) -> list[str]:
     lines = ["## Checks against the targets of issue 10", ""]
     pc = checks.get("pareto", {})
@@ -418,7 +445,7 @@ def checks_markdown(checks: dict) -> list[str]:
     for m, by_count in tri.items():
         ratios = ", ".join(f"{n:,}: {x:.2f}" for n, x in sorted(by_count.items()))
         lines += [f"Triangle sweep, AO time of {m} over the linear march's: {ratios}.", ""]
-    return lines
+    return [*lines, *hidden_markdown(checks.get("hidden") or [])]
 
 
 # ---------------------------------------------------------------------- README section

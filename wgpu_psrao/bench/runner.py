@@ -20,6 +20,7 @@ class Report:
     triangle_rows: list[dict] = field(default_factory=list)  # triangles.csv
     density_rows: list[dict] = field(default_factory=list)  # density.csv
     cost_rows: list[dict] = field(default_factory=list)  # summary.json checks.cost
+    layer_rows: list[dict] = field(default_factory=list)  # checks.hidden: layers, guard band
     notices: list[str] = field(default_factory=list)
 
 
@@ -135,6 +136,10 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "surface_ms": p.get("surface", 0.0),
         "ao_ms": p.get("ao", 0.0),
         "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0),
+        "back_ms": p.get("back", 0.0) + p.get("back_surface", 0.0),
+        "hiz_ms": p.get("hiz", 0.0),
+        "guard_band": renderer.guard_band(settings),
+        "gpu_memory_bytes": renderer.res.total_bytes(),
         "sum_pass_ms": t["sum_pass_ms"],
         "frame_ms": t["frame_ms"],
         "timing_gap_ms": t["frame_ms"] - t["sum_pass_ms"],
@@ -177,6 +182,46 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
             )
             done[0] += 1
             bar(done[0], total)
+        if (w, h) == max(grid.resolutions, key=lambda r: r[0] * r[1]):
+            report.layer_rows += hidden_geometry_costs(renderer, base, grid, name, w, h)
+
+
+# what the hidden-geometry additions cost per scene: (label, layers, guard band)
+HIDDEN_VARIANTS = (("one layer, no guard band", 1, 0), ("one layer", 1, -1), ("two layers", 2, -1))
+
+
+def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int) -> list[dict]:
+    """psrao (linear, packed32, the cost check's directions x steps) with and without the
+    guard band and the back layer: per-pass times and GPU memory (issue 11)."""
+    out = []
+    for label, layers, guard in HIDDEN_VARIANTS:
+        s = base.replace(
+            width=w,
+            height=h,
+            method="psrao",
+            storage="packed",
+            bits=PACKED_BITS[32],
+            samples=grid.cost_samples,
+            steps=grid.cost_steps,
+            march="linear",
+            layers=layers,
+            guard_band=guard,
+        )
+        t = timed_frames(renderer, s, grid.frames, outputs=("ao",))
+        p = t["passes"]
+        out.append(
+            {
+                "scene": scene,
+                "variant": label,
+                "guard_band": renderer.guard_band(s),
+                "triangle_ms": p.get("triangle", 0.0),
+                "back_ms": p.get("back", 0.0) + p.get("back_surface", 0.0),
+                "ao_ms": p.get("ao", 0.0),
+                "sum_pass_ms": t["sum_pass_ms"],
+                "gpu_memory_bytes": renderer.res.total_bytes(),
+            }
+        )
+    return out
 
 
 def triangle_methods(grid: Grid) -> list[Config]:

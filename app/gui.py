@@ -207,7 +207,7 @@ class GuiApp:
             # the view shows what only some settings make: switch to them, and say so
             self.settings = self.settings.replace(_source="gui", **needs)
             said = ", ".join(f"{k} {v}" for k, v in needs.items())
-            self.error(f"view '{view}': switched to {said}")
+            self.notice = f"view '{view}': switched to {said}"  # information, not an error
         self.view = view
         if view != ERROR_VIEW:
             self.settings = self.settings.replace(_source="gui", view=view)
@@ -554,6 +554,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _make_app(canvas, scene, settings, args) -> GuiApp:
     app = GuiApp(canvas, scene, settings, resolution_scale=args.resolution_scale)
+    if not view_has_data(settings):  # e.g. --view iterations with the linear march
+        app.set_view(settings.view)  # switches to the settings the view shows, and says so
     if args.error_view:
         app.set_view(ERROR_VIEW)
         app.reference_pending = True  # on the first frame, once the window has its size

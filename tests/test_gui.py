@@ -500,6 +500,7 @@ def test_iterations_view_switches_to_the_hierarchical_march_and_shows_a_heatmap(
     after = gui.click(x0 + 8, (y0 + y1) / 2)
     s = gui.app.settings
     assert (s.view, s.method, s.march) == ("iterations", "psrao", "hierarchical")
+    assert "switched to" in gui.app.notice and not gui.app.messages
     assert "hiz" in gui.app.frame.passes and "ao" in gui.app.frame.passes
     view = gui.view_pixels(after)
     # a colour map, not the grey picture: channels differ where the scene is
@@ -523,3 +524,17 @@ def test_back_layer_view_switches_to_two_layers(gui):
     gui.app.apply({"layers": 1})
     gui.draw()
     assert gui.app.settings.view == "final"
+
+
+def test_a_view_asked_for_on_the_command_line_switches_to_its_settings(tmp_path):
+    # `psrao gui --view iterations` with the default (linear) march: the GUI switches the
+    # march, as choosing the view in the panel does, instead of failing on the first frame
+    import subprocess
+    import sys
+
+    shot = tmp_path / "it.png"
+    cmd = [sys.executable, "-m", "wgpu_psrao", "gui", "--view", "iterations"]
+    cmd += ["--frames", "2", "--screenshot", str(shot), "--window-size", "480x320"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    assert p.returncode == 0, p.stderr
+    assert shot.exists()

@@ -40,12 +40,8 @@ class AoPass(ComputePass):
     stage = "ao"
     render_grid = True  # G-buffer reads and projections there; the AO on the image's grid
 
-    @staticmethod
-    def _hierarchical(plan) -> bool:
-        return plan.march == "hierarchical"
-
     def shader_for(self, plan) -> str:
-        return "ao_hiz_pass.wgsl" if self._hierarchical(plan) else "ao_pass.wgsl"
+        return "ao_hiz_pass.wgsl" if plan.hiz else "ao_pass.wgsl"
 
     def bindings(self, plan):
         out = [
@@ -56,7 +52,7 @@ class AoPass(ComputePass):
         ]
         if plan.back:
             out += BACK_BINDINGS
-        if self._hierarchical(plan):
+        if plan.hiz:
             out += HIZ_BINDINGS
             if plan.view == "iterations":
                 out.append(Binding(43, "ao_iterations", "store_r32float"))
@@ -64,12 +60,12 @@ class AoPass(ComputePass):
 
     def defines(self, plan):
         d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
-        if self._hierarchical(plan):
+        if plan.hiz:
             d["ITERATIONS"] = int(plan.view == "iterations")
         return d
 
     def prepare(self, r, plan) -> None:
-        if not self._hierarchical(plan):
+        if not plan.hiz:
             return
         if "march_stats" not in r.res:
             import wgpu

@@ -32,7 +32,7 @@ class TrianglePass(Pass):
     depth = "depth"  # the depth attachment
 
     def __init__(self) -> None:
-        self._normals = None  # (geometry version, octahedral corner normals)
+        self._scene_data: dict[str, tuple] = {}  # buffer -> (geometry version, array)
 
     def targets(self, plan) -> list[tuple[str, str]]:
         return targets(plan.storage, plan.smooth)
@@ -48,23 +48,32 @@ class TrianglePass(Pass):
             "SMOOTH": int(plan.smooth),
         }
 
-    def prepare(self, r, plan) -> None:
-        """The corner normals buffer, computed once per scene (only for smooth shading)."""
-        if not plan.smooth:
-            return
+    def scene_buffer(self, r, name: str, compute) -> None:
+        """Storage buffer ``name`` holding ``compute(scene)`` (a numpy array): computed
+        once per scene geometry, uploaded again after a resize released it."""
         import wgpu
 
+        version = r._geometry_version
+        cached = self._scene_data.get(name)
+        if cached is None or cached[0] != version:
+            cached = self._scene_data[name] = (version, compute(r.scene))
+            r.res.release(name)
+        if name not in r.res:
+            data = cached[1]
+            usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+            r.res.buffer(name, data.nbytes, usage, data=data.tobytes())
+
+    def prepare(self, r, plan) -> None:
+        """The corner normals buffer (only for smooth shading)."""
+        if not plan.smooth:
+            return
         from ..normals import octahedral_encode, scene_corner_normals
 
-        version = r._geometry_version
-        if self._normals is None or self._normals[0] != version:
-            words = octahedral_encode(scene_corner_normals(r.scene)).reshape(-1)
-            self._normals = (version, words)
-            r.res.release("corner_normals")
-        if "corner_normals" not in r.res:  # also after a resize released it
-            usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-            data = self._normals[1]
-            r.res.buffer("corner_normals", data.nbytes, usage, data=data.tobytes())
+        self.scene_buffer(
+            r,
+            "corner_normals",
+            lambda scene: octahedral_encode(scene_corner_normals(scene)).reshape(-1),
+        )
 
     def create_pipeline(self, r, plan):
         import wgpu
@@ -154,16 +163,7 @@ class BackTrianglePass(TrianglePass):
         }
 
     def prepare(self, r, plan) -> None:
-        """Per triangle, which closed mesh it belongs to: computed once per scene."""
-        import wgpu
-
+        """Per triangle, which closed mesh it belongs to (solids.py)."""
         from ..solids import triangle_solid_codes
 
-        version = r._geometry_version
-        if self._normals is None or self._normals[0] != version:
-            self._normals = (version, triangle_solid_codes(r.scene.meshes))
-            r.res.release("tri_solid")
-        if "tri_solid" not in r.res:
-            codes = self._normals[1]
-            usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-            r.res.buffer("tri_solid", codes.nbytes, usage, data=codes.tobytes())
+        self.scene_buffer(r, "tri_solid", lambda scene: triangle_solid_codes(scene.meshes))

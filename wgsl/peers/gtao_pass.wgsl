@@ -42,7 +42,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     }
     let texel = px.texel;
     let pos4 = px.position;
-    let size = ps_frame.size;
     let p = pos4.xyz;
     let nrm4 = px.normal;
     let n = nrm4.xyz;
@@ -59,15 +58,12 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     for (var sl = 0u; sl < slices; sl++) {
         let frame = ps_ss_slice(sl, slices, rot, v, n);
         let omega = frame.omega;
-        let e1 = frame.e1;
-        let np = frame.np;
         let np_len = frame.np_len;
         if (!(np_len > 1e-6)) {
             visibility += 1.0;  // normal along the slice axis: the slice sees nothing
             continue;
         }
-        let cos_n = clamp(dot(np, v) / np_len, 0.0, 1.0);
-        let gamma = select(-1.0, 1.0, dot(np, e1) >= 0.0) * acos(cos_n);
+        let gamma = ps_ss_slice_gamma(frame, v);
         // tangent-plane horizons: angles gamma +- pi/2
         let low_pos = -sin(gamma);  // cos(gamma + pi/2)
         let low_neg = sin(gamma);  // cos(gamma - pi/2)
@@ -75,20 +71,14 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         var hc_neg = low_neg;
         let jitter = ps_unit(ps_pcg(h + sl * 0x68bc21ebu));
         for (var k = 0u; k < steps; k++) {
-            var s = (f32(k) + jitter) / f32(steps);
-            s = s * s;
-            let off = max(s * radius_px, min_px);
+            let off = ps_ss_tap_offset(k, steps, jitter, radius_px, min_px);
             for (var side = 0u; side < 2u; side++) {
                 let sgn = select(-1.0, 1.0, side == 0u);
-                let spx = centre + sgn * off * omega;
-                let at = vec2i(floor(spx));
-                if (!ps_in_bounds(at, size)) {
+                let tap = ps_ss_slice_tap(centre, omega, sgn, off, p);
+                if (tap.w == 0.0) {
                     continue;
                 }
-                if (ps_ss_position(at).w == 0.0) {
-                    continue;
-                }
-                let delta = ps_ss_surface_point(spx, at) - p;
+                let delta = tap.xyz;
                 let dist = length(delta);
                 if (!(dist > 0.0)) {
                     continue;

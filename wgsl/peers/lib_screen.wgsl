@@ -99,3 +99,33 @@ fn ps_ss_slice(sl: u32, slices: u32, rot: f32, v: vec3f, n: vec3f) -> PsSlice {
     let np = n - axis * dot(n, axis);
     return PsSlice(omega, e1, np, length(np));
 }
+
+// The angle gamma of the projected normal from the view vector in the slice plane
+// (signed towards e1), for a slice whose projected normal is not zero.
+fn ps_ss_slice_gamma(sl: PsSlice, v: vec3f) -> f32 {
+    let cos_n = clamp(dot(sl.np, v) / sl.np_len, 0.0, 1.0);
+    return select(-1.0, 1.0, dot(sl.np, sl.e1) >= 0.0) * acos(cos_n);
+}
+
+// Distance in pixels of a slice's tap k of `steps` (jittered, squared spacing: dense
+// near the pixel, Jimenez et al.), at least min_px.
+fn ps_ss_tap_offset(k: u32, steps: u32, jitter: f32, radius_px: f32, min_px: f32) -> f32 {
+    var s = (f32(k) + jitter) / f32(steps);
+    s = s * s;
+    return max(s * radius_px, min_px);
+}
+
+// The slice's tap `off` pixels from the pixel centre along sgn * omega: the vector
+// from p to the surface there (on the plane of the texel's stored triangle), w = 1;
+// w = 0 where the tap leaves the screen or sees the background.
+fn ps_ss_slice_tap(centre: vec2f, omega: vec2f, sgn: f32, off: f32, p: vec3f) -> vec4f {
+    let spx = centre + sgn * off * omega;
+    let at = vec2i(floor(spx));
+    if (!ps_in_bounds(at, ps_frame.size)) {
+        return vec4f(0.0);
+    }
+    if (ps_ss_position(at).w == 0.0) {
+        return vec4f(0.0);
+    }
+    return vec4f(ps_ss_surface_point(spx, at) - p, 1.0);
+}

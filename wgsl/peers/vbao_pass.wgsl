@@ -64,7 +64,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         return;
     }
     let texel = px.texel;
-    let size = ps_frame.size;
     let p = px.position.xyz;
     let nrm4 = px.normal;
     let n = nrm4.xyz;
@@ -83,14 +82,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     for (var sl = 0u; sl < slices; sl++) {
         let frame = ps_ss_slice(sl, slices, rot, v, n);
         let omega = frame.omega;
-        let e1 = frame.e1;
-        let np = frame.np;
         let np_len = frame.np_len;
         if (!(np_len > 1e-6)) {
             continue;  // normal along the slice axis: the slice has no weight
         }
-        let cos_n = clamp(dot(np, v) / np_len, 0.0, 1.0);
-        let gamma = select(-1.0, 1.0, dot(np, e1) >= 0.0) * acos(cos_n);
+        let gamma = ps_ss_slice_gamma(frame, v);
         // horizon cosines of the tangent plane on each side: angles gamma +- pi/2
         let low_pos = -sin(gamma);
         let low_neg = sin(gamma);
@@ -99,21 +95,15 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let u = ps_unit(ps_pcg(h ^ (sl * 0x2c1b3c6du + 0x297a2d39u)));
         var occluded = 0u;
         for (var k = 0u; k < steps; k++) {
-            var s = (f32(k) + jitter) / f32(steps);
-            s = s * s;
-            let off = max(s * radius_px, min_px);
+            let off = ps_ss_tap_offset(k, steps, jitter, radius_px, min_px);
             for (var side = 0u; side < 2u; side++) {
                 let positive = side == 0u;
                 let sgn = select(-1.0, 1.0, positive);
-                let spx = centre + sgn * off * omega;
-                let at = vec2i(floor(spx));
-                if (!ps_in_bounds(at, size)) {
+                let tap = ps_ss_slice_tap(centre, omega, sgn, off, p);
+                if (tap.w == 0.0) {
                     continue;
                 }
-                if (ps_ss_position(at).w == 0.0) {
-                    continue;
-                }
-                let front = ps_ss_surface_point(spx, at) - p;
+                let front = tap.xyz;
                 let dist = length(front);
                 let wgt = ps_hit_weight(dist, r);
                 if (!(dist > 0.0) || !(wgt > 0.0)) {

@@ -293,7 +293,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let own_id = ps_load_id(texel);
     let basis = ps_onb(n);
     let r = ps_frame.radius;
-    let near = ps_frame.near;
     let fsize = vec2f(ps_frame.size);
 
     // The segment of each direction exactly as the linear march builds it.
@@ -313,15 +312,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     var cut = 0u;
     for (var i = 0u; i < samples; i++) {
         let w = basis * ps_cosine_hemisphere(ps_r2(first + i, shift));
-        var reach = r;
-        var clip_e = ps_frame.view_proj * vec4f(o + w * r, 1.0);
-        if (clip_e.w < near) {
-            let f = (clip_o.w - near) / (clip_o.w - clip_e.w);
-            reach = r * clamp(f, 0.0, 1.0);
-            clip_e = ps_frame.view_proj * vec4f(o + w * reach, 1.0);
-        }
-        let se = ps_clip_to_pixel(clip_e, fsize);
-        let g = ps_clip_to_rect(s0, se, fsize);
+        let end = ps_march_end(o, w, r, clip_o, s0, fsize);
+        let reach = end.reach;
+        let clip_e = end.clip_e;
+        let se = end.se;
+        let g = end.g;
         // The clipped end as a point of the ray: screen parameter g of the full
         // segment is ray fraction l = g wo / (g wo + (1 - g) we).
         let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * clip_e.w);

@@ -28,7 +28,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let own_id = ps_load_triangle(texel).id;
     let basis = ps_onb(n);
     let r = ps_frame.radius;
-    let near = ps_frame.near;
     let fsize = vec2f(size);
 
     // Offset along the geometric normal by the error bound (lib_frame.wgsl).
@@ -47,28 +46,16 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     for (var i = 0u; i < samples; i++) {
         let j = first + i;
         let w = basis * ps_cosine_hemisphere(ps_r2(j, shift));
-        // March segment o -> o + R w, clipped to the near plane: points behind the
-        // eye do not project.
-        var reach = r;
-        var clip_e = ps_frame.view_proj * vec4f(o + w * r, 1.0);
-        if (clip_e.w < near) {
-            let f = (clip_o.w - near) / (clip_o.w - clip_e.w);
-            reach = r * clamp(f, 0.0, 1.0);
-            clip_e = ps_frame.view_proj * vec4f(o + w * reach, 1.0);
-        }
-        // Clip the screen segment to the viewport: steps outside it would read
-        // nothing, so all S steps go to the part that can hit stored triangles.
-        let s1 = s0 + (ps_clip_to_pixel(clip_e, fsize) - s0) * ps_clip_to_rect(s0, ps_clip_to_pixel(clip_e, fsize), fsize);
+        // March segment o -> o + R w, clipped to the near plane (lib_march.wgsl), then
+        // the screen segment to the viewport: steps outside it would read nothing,
+        // so all S steps go to the part that can hit stored triangles.
+        let end = ps_march_end(o, w, r, clip_o, s0, fsize);
+        let s1 = s0 + (end.se - s0) * end.g;
         // Never more steps than texels on the segment: extra ones would refetch.
         let len_px = length(s1 - s0);
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
         let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
         var last_id = own_id;
-//!if LAYERS
-        // The step's ray point: screen parameter g of the unclipped segment is ray
-        // fraction g wo / (g wo + (1 - g) we) (perspective-correct).
-        let g_end = ps_clip_to_rect(s0, ps_clip_to_pixel(clip_e, fsize), fsize);
-//!endif
         for (var k = 0u; k < n_steps; k++) {
             let f = (f32(k) + jitter) / f32(n_steps);
             let at = vec2i(floor(mix(s0, s1, f)));
@@ -76,10 +63,12 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 break;  // left the screen: nothing more is known along this direction
             }
 //!if LAYERS
-            let g = f * g_end;
-            let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * clip_e.w);
-            if (ps_inside_solid(o + w * (reach * l), at)) {
-                occlusion += ps_hit_weight(reach * l, r);  // inside the texel's solid
+            // the step's ray point: screen parameter g of the unclipped segment is
+            // ray fraction g wo / (g wo + (1 - g) we) (perspective-correct)
+            let g = f * end.g;
+            let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * end.clip_e.w);
+            if (ps_inside_solid(o + w * (end.reach * l), at)) {
+                occlusion += ps_hit_weight(end.reach * l, r);  // inside the texel's solid
                 break;
             }
 //!endif

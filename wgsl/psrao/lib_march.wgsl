@@ -1,5 +1,7 @@
 // What both psrao marches share: the march segment clipped to the screen.
 //! include "lib_math.wgsl"
+//! include "lib_frame.wgsl"
+//! include "lib_camera.wgsl"
 
 // Largest f in [0, 1] with a + f (b - a) inside [0, size] (Liang-Barsky, with
 // a inside). Positive-form tests, so a NaN end point gives 0 (no march).
@@ -19,4 +21,29 @@ fn ps_clip_to_rect(a: vec2f, b: vec2f, size: vec2f) -> f32 {
         return f;
     }
     return 0.0;
+}
+
+// One direction's march segment, from o (clip position clip_o, pixel s0) along
+// the unit direction w out to the radius r: clipped to the near plane (points
+// behind the eye do not project) it ends at ray distance `reach`, clip position
+// `clip_e` and pixel `se`; the fraction `g` of the screen segment s0 -> se lies
+// inside the viewport (ps_clip_to_rect).
+struct PsMarchEnd {
+    reach: f32,
+    clip_e: vec4f,
+    se: vec2f,
+    g: f32,
+}
+
+fn ps_march_end(o: vec3f, w: vec3f, r: f32, clip_o: vec4f, s0: vec2f, fsize: vec2f) -> PsMarchEnd {
+    let near = ps_frame.near;
+    var reach = r;
+    var clip_e = ps_frame.view_proj * vec4f(o + w * r, 1.0);
+    if (clip_e.w < near) {
+        let f = (clip_o.w - near) / (clip_o.w - clip_e.w);
+        reach = r * clamp(f, 0.0, 1.0);
+        clip_e = ps_frame.view_proj * vec4f(o + w * reach, 1.0);
+    }
+    let se = ps_clip_to_pixel(clip_e, fsize);
+    return PsMarchEnd(reach, clip_e, se, ps_clip_to_rect(s0, se, fsize));
 }

@@ -130,17 +130,6 @@ def hierarchical_frame(scene_name="default", size=(75, 53)):
     return r, s
 
 
-def read_level(r, level: int) -> np.ndarray:
-    w, h = hiz_size((r.settings.width, r.settings.height))
-    w, h = max(1, w >> level), max(1, h >> level)
-    data = r.device.queue.read_texture(
-        {"texture": r.res.get("hiz"), "mip_level": level},
-        {"bytes_per_row": w * 8, "rows_per_image": h},
-        (w, h, 1),
-    )
-    return np.frombuffer(data, dtype=np.float32).reshape(h, w, 2)
-
-
 def test_pyramid_bounds_are_conservative_against_float64():
     r, s = hierarchical_frame()
     w, h = s.width, s.height
@@ -163,7 +152,7 @@ def test_pyramid_bounds_are_conservative_against_float64():
             corners.append(np.einsum("ijk,ijk->ij", n, dirs) / np.where(covered, d, 1.0))
     corners = np.stack(corners)
     near64, far64 = corners.max(axis=0), corners.min(axis=0)
-    level0 = read_level(r, 0)
+    level0 = r.read_texture("hiz", 0)
     ok = covered & (far64 > 0)
     assert ok.sum() > 0.5 * w * h
     near, far = level0[:h, :w, 0], level0[:h, :w, 1]
@@ -180,7 +169,7 @@ def test_pyramid_bounds_are_conservative_against_float64():
     # [c 2^l, (c + 1) 2^l)
     padded = level0
     for level in range(1, levels):
-        cells = read_level(r, level)
+        cells = r.read_texture("hiz", level)
         k = 1 << level
         hh, ww = cells.shape[:2]
         blocks = padded.reshape(hh, k, ww, k, 2)

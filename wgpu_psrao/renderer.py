@@ -634,14 +634,14 @@ class Renderer:
         return stamps, wall, "timestamp"
 
     # ---------------------------------------------------------------- readback
-    def read_texture(self, name: str) -> np.ndarray:
-        """A frame texture's level 0 as numpy, its whole grid (G-buffer textures include
-        the guard band: ``image_view`` crops them to the image)."""
+    def read_texture(self, name: str, level: int = 0) -> np.ndarray:
+        """A frame texture's mip ``level`` as numpy, its whole grid (G-buffer textures
+        include the guard band: ``image_view`` crops them to the image)."""
         fmt = TEXTURES[name]
-        w, h = self.res.get(name).size[:2]
+        w, h = (max(1, n >> level) for n in self.res.get(name).size[:2])
         bpp = FORMAT_BYTES[fmt]
         data = self.device.queue.read_texture(
-            {"texture": self.res.get(name)},
+            {"texture": self.res.get(name), "mip_level": level},
             {"bytes_per_row": w * bpp, "rows_per_image": h},
             (w, h, 1),
         )
@@ -649,6 +649,7 @@ class Renderer:
             "r32uint": (np.uint32, 1),
             "r32float": (np.float32, 1),
             "rgba8unorm": (np.uint8, 4),
+            "rg32float": (np.float32, 2),
             "rgba16float": (np.float16, 4),
             "rgba32uint": (np.uint32, 4),
             "rgba32float": (np.float32, 4),

@@ -27,6 +27,14 @@ class DeviceError(PsraoError):
     exit_code = 3
 
 
+def one_line(text: str) -> str:
+    """``text`` with control characters escaped (a key read from a file may hold a
+    newline), so a message stays one line."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def culprit(where: str, what: str) -> InputError:
-    """Build an InputError whose message starts with the culprit."""
-    return InputError(f"{where}: {what}")
+    """Build an InputError whose message starts with the culprit, on one line."""
+    return InputError(f"{one_line(where)}: {one_line(what)}")

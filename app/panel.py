@@ -164,7 +164,7 @@ class Inspector:
                 if app.settings.blur:
                     for name in ("blur_radius", "blur_depth_sigma", "blur_normal_power"):
                         self._setting(name, changes)
-                for name in ("seed", "accumulate"):
+                for name in ("seed", "noise", "accumulate"):
                     self._setting(name, changes)
                 imgui.text(self.accumulation_text())
                 self._record("accumulation")

@@ -291,6 +291,22 @@ def sampling(x, y, z=0, swap=None) -> dict:
     }
 
 
+K_SHIFT = """
+fn h_kernel(i: u32) {
+    let s = ps_pixel_shift(vec2u(h_u(i, 0u), h_u(i, 1u)), h_u(i, 2u), h_u(i, 3u));
+    h_put_u(i, 0u, s.x);
+    h_put_u(i, 1u, s.y);
+}
+"""
+
+
+def pixel_shift(gx, gy, seed, mode) -> np.ndarray:
+    """ps_pixel_shift per pixel (gx, gy) with ``seed`` and noise ``mode``: (n, 2) u32."""
+    gx = np.asarray(gx, np.uint32).ravel()
+    cols = [np.broadcast_to(np.asarray(v, np.uint32), gx.shape) for v in (gy, seed, mode)]
+    return run_lib("lib_sampling.wgsl", K_SHIFT, np.stack([gx, *cols], 1), 2)
+
+
 K_DISK = """
 fn h_kernel(i: u32) {
     let u = h_v2(i, 0u);

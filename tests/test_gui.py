@@ -476,7 +476,8 @@ def test_still_view_accumulates_to_the_cap_and_any_change_starts_again(gui):
     assert renders[2] == renders[4]  # converged: no more renders
     assert "converged: 3 / 3 frames (18 directions)" == app.inspector.accumulation_text()
     mean = app.renderer.ao()
-    assert 0.0 < mean.min() and mean.max() <= 1.0
+    # an AO picture (a pixel deep in the contact crease, A ~ 0.1, may see all 18 occluded)
+    assert 0.0 <= mean.min() and mean.max() <= 1.0 and mean.std() > 0.05
     # raising the cap continues the mean; a camera move starts it again
     app.apply({"accumulate": 4})
     gui.draw()

@@ -28,7 +28,8 @@ GOLDEN = Path(__file__).parent / "data" / "linear_golden.npz"
 # ------------------------------------------------------------- the thesis' march
 def test_linear_march_is_bit_identical_to_the_thesis_march():
     # tests/data/linear_golden.npz: the AO of the linear march as it was before the
-    # hierarchical march existed (commit fd21bff), 64x48, 8 directions x 16 steps, seed 3
+    # hierarchical march existed (commit fd21bff), 64x48, 8 directions x 16 steps, seed 3,
+    # white noise
     golden = np.load(GOLDEN)
     for key in golden.files:
         name, storage = key.split("/")
@@ -42,6 +43,7 @@ def test_linear_march_is_bit_identical_to_the_thesis_march():
             blur=False,
             seed=3,
             guard_band=0,  # the thesis' frame: the image alone
+            noise="white",  # and its per-pixel rotation
         )
         assert s.march == "linear"
         r = Renderer(scene, s)

@@ -42,6 +42,61 @@ def test_pcg_hash_r2_are_bit_exact():
     assert check_bit_exact() == {"pcg": 0, "hash3": 0, "r2": 0}
 
 
+def tile_shifts(mode: int, tiles: int = 512, seed: int = 7) -> np.ndarray:
+    """ps_pixel_shift of the pixels of ``tiles`` 4x4 tiles: (tiles, 4, 4, 2) u32, [ty, tx]."""
+    t = np.arange(tiles)
+    tx, ty = (t % 64) * 4, (t // 64) * 4
+    dy, dx = np.meshgrid(np.arange(4), np.arange(4), indexing="ij")
+    gx = (tx[:, None, None] + dx).ravel()
+    gy = (ty[:, None, None] + dy).ravel()
+    return H.pixel_shift(gx, gy, seed, mode).reshape(tiles, 4, 4, 2)
+
+
+def test_white_noise_shift_is_the_thesis_per_pixel_hash():
+    # catches: any change to the rotation the thesis' march was made with (linear_golden.npz)
+    rng = np.random.default_rng(3)
+    gx, gy = rng.integers(0, 16384, (2, 2048), dtype=np.uint64).astype(np.uint32)
+    seed = rng.integers(0, 2**32, 2048, dtype=np.uint64).astype(np.uint32)
+    got = H.pixel_shift(gx, gy, seed, 0)
+    h = ref.hash3(gx, gy, seed)
+    want = np.stack([ref.pcg(h), ref.pcg(h ^ np.uint32(0x9E3779B9))], 1)
+    np.testing.assert_array_equal(got, want)
+
+
+def interleaved_strata(shifts: np.ndarray) -> dict:
+    """Per tile: the 16 shifts relative to the first, in 1/16ths (exact multiples?), and
+    in each aligned 2x2 block in quarters."""
+    rel = (shifts - shifts[:, :1, :1]).reshape(len(shifts), 16, 2)  # u32 wraps: on the torus
+    exact = bool(np.all(rel % (1 << 28) == 0))
+    sixteenths = rel >> 28
+    distinct16 = int(sum(np.unique(t[:, a]).size == 16 for t in sixteenths for a in (0, 1)))
+    quarters = 0
+    for by in (0, 2):
+        for bx in (0, 2):
+            blk = shifts[:, by : by + 2, bx : bx + 2] - shifts[:, by : by + 1, bx : bx + 1]
+            q = blk.reshape(len(shifts), 4, 2) >> 30
+            quarters += int(sum(np.unique(t[:, a]).size == 4 for t in q for a in (0, 1)))
+    return {"exact": exact, "distinct16": distinct16, "quarters": quarters}
+
+
+def test_interleaved_noise_stratifies_each_tile_and_stays_uniform():
+    # catches: a per-pixel hash (no strata), offsets that collide (7k -> 4k: four values),
+    # one hash per pixel plus offsets (strata lost), a tile hash without offsets (16 equal)
+    tiles = 512
+    s = tile_shifts(1, tiles)
+    assert interleaved_strata(s) == {"exact": True, "distinct16": 2 * tiles, "quarters": 8 * tiles}
+    # each pixel alone: uniform over the tiles (chi-square over 16 cells per axis, per
+    # position in the tile; alpha = 1e-6 Bonferroni over the 32 tests: about 60 at 15 dof)
+    cells = (s >> 28).reshape(tiles, 16, 2)
+    for pos in range(16):
+        for a in (0, 1):
+            counts = np.bincount(cells[:, pos, a], minlength=16)
+            exp = tiles / 16
+            assert ((counts - exp) ** 2 / exp).sum() < 60.0, (pos, a, counts)
+    # and tiles differ: the tile hash, not a constant
+    assert np.unique(s[:, 0, 0, 0]).size > tiles * 0.99
+
+
 def r2_distinct(start=65536, n=4096, swap=None):
     i = np.arange(start, start + n, dtype=np.uint32)
     r = H.sampling(i, 0, 0, swap=swap)["r2"]

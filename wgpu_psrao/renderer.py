@@ -49,7 +49,7 @@ from .passes.base import layout_entry
 from .passes.hiz import hiz_levels, hiz_size
 from .requirements import check_plan
 from .scene import Scene
-from .settings import Settings
+from .settings import NOISES, Settings
 from .shaders import compile_shader
 from .structs import FRAME_PARAMS, MARCH_STATS
 
@@ -293,6 +293,7 @@ class Renderer:
         u["steps"] = settings.effective_steps
         u["self_offset"] = self.self_offset(settings)
         u["seed"] = settings.seed
+        u["noise"] = NOISES.index(settings.noise)
         u["tri_count"] = self.triangle_count
         u["near"] = near
         u["depth_lo"] = max(float(depths.min()), near)

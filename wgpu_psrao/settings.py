@@ -34,6 +34,7 @@ VIEWS = (
 )
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
+NOISES = ("white", "interleaved")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
 DEFAULT_STEPS = 16
@@ -160,6 +161,15 @@ class Settings:
         "large: GTAO",
     )
     seed: int = setting(0, lo=0, hi=2**32 - 1, stage="ao", help="seed of the per-pixel noise")
+    noise: str = setting(
+        "interleaved",
+        choices=NOISES,
+        stage="ao",
+        help="how each pixel rotates its direction sequence: white (a hash per pixel: "
+        "neighbours independent, the thesis' frame) or interleaved (one hash per 4x4 tile, "
+        "its 16 pixels offset by a stratified lattice: each pixel alone is as random as "
+        "with white, and the blur averages a stratified set 16 times denser)",
+    )
     accumulate: int = setting(
         1,
         lo=1,

@@ -106,6 +106,7 @@ FRAME_PARAMS = StructSpec(
         ("frame_index", "u32", "accumulation: frames already in the running AO mean"),
         ("thickness", "f32", "vbao: constant thickness of every depth sample, world units"),
         ("guard", "u32", "guard band: extra texels on every side of the render grid"),
+        ("noise", "u32", "per-pixel noise: 0 white, 1 interleaved (read from ps_frame_counts)"),
     ),
 )
 

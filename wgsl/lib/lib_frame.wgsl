@@ -6,7 +6,8 @@
 // The same buffer bound as read-only storage, for loop counts. lavapipe (Mesa
 // 22.3) inlines uniform values that bound loops and recompiles the shader on
 // every dispatch, leaking the old code (~380 KiB per AO dispatch, measured; see
-// docs/reliability.md). Storage loads are not inlined.
+// docs/reliability.md). Storage loads are not inlined: read loop counts and the
+// values that branches depend on (the noise mode) from here.
 @group(0) @binding(3) var<storage, read> ps_frame_counts: FrameParams;
 
 // The guard band (--guard-band): the first passes render `guard` extra texels on

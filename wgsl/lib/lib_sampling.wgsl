@@ -29,6 +29,34 @@ fn ps_r2(i: u32, shift: vec2u) -> vec2f {
     return vec2f(ps_unit(i * PS_R2_A1 + shift.x), ps_unit(i * PS_R2_A2 + shift.y));
 }
 
+// The order in which a 4x4 tile's pixels take the 16 lattice points below (a
+// Bayer matrix): any 2x2 block of pixels holds points 0, 4, 8, 12 plus a
+// constant, one in each quarter of the square along both axes.
+const PS_BAYER4 = array<u32, 16>(0u, 8u, 2u, 10u, 12u, 4u, 14u, 6u, 3u, 11u, 1u, 9u, 15u, 7u, 13u, 5u);
+
+// Per-pixel noise modes (the noise setting): a hash per pixel, or per 4x4 tile.
+const PS_NOISE_WHITE: u32 = 0u;
+const PS_NOISE_INTERLEAVED: u32 = 1u;
+
+// The Cranley-Patterson shift of pixel `gid`'s direction sequence (0.32 fixed
+// point, for ps_r2). White noise: from the pixel's hash. Interleaved: from its
+// 4x4 tile's hash, plus the pixel's point k of the rank-1 lattice
+// (k, 7k mod 16) / 16. Each pixel's shift is still uniform on the square, but a
+// tile's 16 shifts are stratified, so the blur's average over a tile sees the
+// sequence at 16 offsets that fill the gaps between its points (Keller and
+// Heidrich 2001, "Interleaved Sampling"; XeGTAO's spatial noise does this for
+// one sample per pixel).
+fn ps_pixel_shift(gid: vec2u, seed: u32, mode: u32) -> vec2u {
+    if (mode == PS_NOISE_WHITE) {
+        let h = ps_hash3(gid.x, gid.y, seed);
+        return vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    }
+    let h = ps_hash3(gid.x >> 2u, gid.y >> 2u, seed);
+    let k = PS_BAYER4[(gid.x & 3u) + 4u * (gid.y & 3u)];
+    let offset = vec2u(k, (7u * k) & 15u) << vec2u(28u);
+    return vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u)) + offset;
+}
+
 // Concentric square-to-disk map (Shirley & Chiu 1997, "A Low Distortion Map
 // Between Disk and Square"); its angles stay in [-pi/4, 3pi/4], inside the range
 // where WGSL's sin/cos are accurate.

@@ -37,10 +37,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let eps = 0.01 * r2;
     let disk_px = r * ps_ss_pixels_per_unit(nrm4.w);
     let centre = vec2f(gid.xy) + 0.5;
-    let h = ps_ss_noise(gid.xy);
     // Per-pixel rotation of the spiral in turns, kept in [0, 1) so the angle
     // below stays small enough for accurate sin/cos after reduction.
-    let rot = ps_unit(ps_pcg(h));
+    let rot = ps_unit(ps_ss_shift(gid.xy).x);
     let samples = max(ps_frame_counts.samples, 1u);
     var sum = 0.0;
     for (var i = 0u; i < samples; i++) {

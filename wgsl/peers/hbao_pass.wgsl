@@ -48,7 +48,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let step_px = radius_px / f32(steps + 1u);
     let centre = vec2f(gid.xy) + 0.5;
     let h = ps_ss_noise(gid.xy);
-    let rot = ps_unit(ps_pcg(h));
+    let rot = ps_unit(ps_ss_shift(gid.xy).x);
     var ao = 0.0;
     for (var d = 0u; d < dirs; d++) {
         // angle in [-pi, pi): accurate sin/cos

@@ -50,10 +50,20 @@ fn ps_ss_surface_depth_along(q: vec3f, texel: vec2i) -> f32 {
 // Per-pixel noise shared by the peers: a hash of the pixel and the seed. Frame k
 // > 0 of an accumulation hashes the seed with k, so frames are decorrelated (a
 // single frame, k = 0, is unchanged).
-fn ps_ss_noise(gid: vec2u) -> u32 {
+fn ps_ss_seed() -> u32 {
     let k = ps_frame.frame_index;
-    let seed = select(ps_frame.seed, ps_pcg(ps_frame.seed ^ ps_pcg(k)), k > 0u);
-    return ps_hash3(gid.x, gid.y, seed);
+    return select(ps_frame.seed, ps_pcg(ps_frame.seed ^ ps_pcg(k)), k > 0u);
+}
+
+fn ps_ss_noise(gid: vec2u) -> u32 {
+    return ps_hash3(gid.x, gid.y, ps_ss_seed());
+}
+
+// The pixel's rotation of its directions or slices (lib_sampling.wgsl
+// ps_pixel_shift: white or interleaved by the noise setting), with the frame's
+// seed. With white noise its x is ps_pcg(ps_ss_noise(gid)).
+fn ps_ss_shift(gid: vec2u) -> vec2u {
+    return ps_pixel_shift(gid, ps_ss_seed(), ps_frame_counts.noise);
 }
 
 // The surface point seen through the continuous pixel position `px`, taken on

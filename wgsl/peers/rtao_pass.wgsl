@@ -96,8 +96,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let basis = ps_onb(n);
     let r = ps_frame.radius;
     let o = p + n * ps_origin_offset(p);
-    let h = ps_ss_noise(gid.xy);
-    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let shift = ps_ss_shift(gid.xy);
     let samples = max(ps_frame_counts.samples, 1u);
     var occlusion = 0.0;
     for (var i = 0u; i < samples; i++) {

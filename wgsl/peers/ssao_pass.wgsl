@@ -29,7 +29,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let r = ps_frame.radius;
     let bias = ps_origin_offset(p);
     let h = ps_ss_noise(gid.xy);
-    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let shift = ps_ss_shift(gid.xy);
     let jitter = ps_unit(ps_pcg(h ^ 0x85ebca6bu));
     let samples = max(ps_frame_counts.samples, 1u);
     var occlusion = 0.0;

@@ -75,7 +75,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let steps = max(ps_frame_counts.steps, 1u);
     let centre = vec2f(gid.xy) + 0.5;
     let h = ps_ss_noise(gid.xy);
-    let rot = ps_unit(ps_pcg(h));
+    let rot = ps_unit(ps_ss_shift(gid.xy).x);
     let min_px = min(1.3, radius_px);
     var visibility = 0.0;
     var full = 0.0;

@@ -36,7 +36,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let s0 = ps_clip_to_pixel(clip_o, fsize);
 
     let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
-    let shift = vec2u(ps_pcg(h), ps_pcg(h ^ 0x9e3779b9u));
+    let shift = ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise);
     let samples = max(ps_frame_counts.samples, 1u);
     let steps = max(ps_frame_counts.steps, 1u);
     // Accumulation frame k continues this pixel's sequence at k * N with the same

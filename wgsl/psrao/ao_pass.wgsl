@@ -62,17 +62,21 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             if (!ps_in_bounds(at, size)) {
                 break;  // left the screen: nothing more is known along this direction
             }
+            let tri = ps_load_triangle(at);
 //!if LAYERS
-            // the step's ray point: screen parameter g of the unclipped segment is
-            // ray fraction g wo / (g wo + (1 - g) we) (perspective-correct)
-            let g = f * end.g;
-            let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * end.clip_e.w);
-            if (ps_inside_solid(o + w * (end.reach * l), at)) {
-                occlusion += ps_hit_weight(end.reach * l, r);  // inside the texel's solid
-                break;
+            // Inside the texel's solid (lib_layers.wgsl)? Not on our own triangle: a
+            // ray that leaves its plane stays in front of it.
+            if (tri.id != 0u && tri.id != own_id) {
+                // the step's ray point: screen parameter g of the unclipped segment is
+                // ray fraction g wo / (g wo + (1 - g) we) (perspective-correct)
+                let g = f * end.g;
+                let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * end.clip_e.w);
+                if (ps_inside_solid(o + w * (end.reach * l), at, tri.v0, tri.v1, tri.v2)) {
+                    occlusion += ps_hit_weight(end.reach * l, r);  // inside the texel's solid
+                    break;
+                }
             }
 //!endif
-            let tri = ps_load_triangle(at);
             if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
                 continue;  // empty texel, or the triangle just tested, or our own
             }

@@ -132,6 +132,34 @@ def hierarchical_frame(scene_name="default", size=(75, 53)):
     return r, s
 
 
+def convex_sphere_ao(march: str) -> np.ndarray:
+    """AO of a lone icosphere (nothing else in the scene), covered pixels only."""
+    import trimesh
+
+    sph = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
+    cam = Camera((0.3, 0.8, 4.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 40.0).validate()
+    pos, idx = np.asarray(sph.vertices), np.asarray(sph.faces, dtype=np.uint32)
+    scene = Scene(cam, [Mesh("sphere", pos, idx)], source="<sphere>")
+    s = Settings(width=96, height=72, samples=32, steps=0, radius=0.5, storage="float")
+    r = Renderer(scene, s.replace(blur=False, march=march))
+    r.render(outputs=("ao", "surface"))
+    return r.ao()[r.surface()[0]]
+
+
+def test_convex_solid_alone_stays_nearly_open():
+    # A convex solid cannot occlude itself: A = 1 everywhere. The linear march tests
+    # exact triangles (one pixel in 1950 is touched); the hierarchical march's patches
+    # are planes within the footprint, and over a ridge between two facets the later
+    # facet's plane stands in front of the earlier one's surface: without the
+    # convex-edge rule (ao_hiz_pass.wgsl, convex_joint) 462 pixels lose light, mean
+    # 0.9834; with it 345, mean 0.9907 (the rest: grazing texels, docs/march.md).
+    lin = convex_sphere_ao("linear")
+    assert lin.mean() > 0.9995 and (lin < 1).mean() < 0.005
+    hier = convex_sphere_ao("hierarchical")
+    assert hier.mean() > 0.988, hier.mean()
+    assert (hier < 1).mean() < 0.21, (hier < 1).mean()
+
+
 def test_pyramid_bounds_are_conservative_against_float64():
     r, s = hierarchical_frame()
     w, h = s.width, s.height

@@ -146,7 +146,22 @@ fn patch_span(s: PsSegment, t: vec2i, mask: u32, f0: f32, f1: f32) -> vec2f {
     return vec2f(fa, fb);
 }
 
-fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsMarchResult {
+// The point of texel t's patch (plane n . x = d) under its pixel centre.
+fn patch_centre(t: vec2i, n: vec3f, d: f32) -> vec3f {
+    let dir = ps_camera_dir(vec2f(t) + 0.5, vec2f(ps_frame.size), ps_frame.ray_x.xyz, ps_frame.ray_y.xyz, ps_frame.ray_z.xyz);
+    return dir * (d / dot(n, dir));
+}
+
+// Whether the patches of neighbours a and b meet in a convex edge (a ridge
+// towards the eye): each one's centre point lies behind the other's plane.
+// There the surface between them is the farther of the two planes, and b's
+// plane carried over the ridge stands in front of a's surface: a ray that grazes
+// the ridge would pass "behind" b's plane without entering the solid.
+fn convex_joint(ta: vec2i, na: vec3f, da: f32, tb: vec2i, nb: vec3f, db: f32) -> bool {
+    return dot(nb, patch_centre(ta, na, da)) < db && dot(na, patch_centre(tb, nb, db)) < da;
+}
+
+fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap: u32, levels: u32) -> PsMarchResult {
     let top = max(levels, 1u) - 1u;
     var out = PsMarchResult(-1.0, 0u, false);
     var best = PS_BIG;  // nearest exact-test hit so far (falloff weights need the nearest)
@@ -161,6 +176,13 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
     // Whether the ray, where it enters `cur`, is known to be in front of the
     // surface of the texel it came from (the riser test needs it).
     var front_before = true;
+    // The plane of the texel the ray came from, where the previous iteration
+    // tested it at level 0 (the convex-edge rule needs it).
+    // At the start: the pixel's own plane.
+    var prev_ok = true;
+    var prev_t = vec2i(floor(s.a));
+    var prev_n = own_n;
+    var prev_d = own_d;
     var level = 0u;
     loop {
         if (!(f < f_end) || !ps_in_bounds(cur, ps_frame.size)) {
@@ -185,6 +207,7 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
         var up = false;
         if (in_front || behind) {
             front_before = in_front;
+            prev_ok = false;
             up = level < top;  // skipped: try a coarser cell next
         } else if (level > 0u) {
             level -= 1u;  // a crossing may lie in this cell: look closer
@@ -194,6 +217,7 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
             let id = ps_load_id(cur);
             if (id == own_id) {
                 front_before = true;  // the ray leaves its own plane in front of it
+                prev_ok = false;
             } else {
                 let pt = ps_patch_unpack(textureLoad(in_hiz_patch, cur, 0));
                 let span = patch_span(s, cur, pt.mask, f, f_exit);
@@ -202,10 +226,25 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                 if (span.x <= span.y) {
                     let ta = seg_t(s, span.x);
                     let tb = seg_t(s, span.y);
-                    let sa = dot(pt.n, s.o + ta * s.w) - pt.d;  // > 0: in front (n faces the eye)
-                    let sb = dot(pt.n, s.o + tb * s.w) - pt.d;
+                    let xa = s.o + ta * s.w;
+                    let xb = s.o + tb * s.w;
+                    var sa = dot(pt.n, xa) - pt.d;  // > 0: in front (n faces the eye)
+                    var sb = dot(pt.n, xb) - pt.d;
                     let entered = span.x == f && (pt.mask & entry_edge(s, by_x)) != 0u;
-                    if (entered && front_before && sa <= 0.0) {
+                    if (entered && prev_ok && convex_joint(prev_t, prev_n, prev_d, cur, pt.n, pt.d)) {
+                        // Over a ridge the solid is behind both planes: the ray is
+                        // in front of the surface where it is in front of either.
+                        let pa = dot(prev_n, xa) - prev_d;
+                        let pb = dot(prev_n, xb) - prev_d;
+                        if (max(sa, pa) > 0.0 && max(sb, pb) <= 0.0) {
+                            // in: when it has passed behind the later of the two
+                            let ca = select(ta, ta + (tb - ta) * (pa / (pa - pb)), pa > 0.0);
+                            let cb = select(ta, ta + (tb - ta) * (sa / (sa - sb)), sa > 0.0);
+                            t_patch = max(ca, cb);
+                        }
+                        sa = max(sa, pa);
+                        sb = max(sb, pb);
+                    } else if (entered && front_before && sa <= 0.0) {
                         t_patch = ta;  // through the step between two planes
                     } else if ((sa > 0.0 && sb <= 0.0) || (sa <= 0.0 && sb > 0.0)) {
                         t_patch = ta + (tb - ta) * (sa / (sa - sb));
@@ -228,6 +267,10 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                     exit_front = span.y == f_exit && sb > 0.0;
                 }
                 front_before = exit_front;
+                prev_ok = true;
+                prev_t = cur;
+                prev_n = pt.n;
+                prev_d = pt.d;
                 if (t_patch < PS_BIG && FALLOFF == 0u) {
                     best = t_patch;
                     break;
@@ -326,7 +369,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         if (!(seg.tb > 0.0)) {
             continue;  // nothing of the segment is on screen in front of the eye
         }
-        let res = ps_march_hiz(seg, own_id, r, cap, levels);
+        let res = ps_march_hiz(seg, own_id, n, dot(n, p), r, cap, levels);
         iterations += res.iterations;
         if (res.t > 0.0) {
             occlusion += ps_hit_weight(res.t, r);

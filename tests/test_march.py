@@ -151,13 +151,13 @@ def test_convex_solid_alone_stays_nearly_open():
     # exact triangles (one pixel in 1950 is touched); the hierarchical march's patches
     # are planes within the footprint, and over a ridge between two facets the later
     # facet's plane stands in front of the earlier one's surface: without the
-    # convex-edge rule (ao_hiz_pass.wgsl, convex_joint) 462 pixels lose light, mean
-    # 0.9834; with it 345, mean 0.9907 (the rest: grazing texels, docs/march.md).
+    # convex-edge rule (the patch mask's ridge bits, docs/march.md) 462 pixels lose
+    # light, mean 0.9834; with it 20, mean 0.9997.
     lin = convex_sphere_ao("linear")
     assert lin.mean() > 0.9995 and (lin < 1).mean() < 0.005
     hier = convex_sphere_ao("hierarchical")
-    assert hier.mean() > 0.988, hier.mean()
-    assert (hier < 1).mean() < 0.21, (hier < 1).mean()
+    assert hier.mean() > 0.998, hier.mean()
+    assert (hier < 1).mean() < 0.03, (hier < 1).mean()
 
 
 def test_pyramid_bounds_are_conservative_against_float64():
@@ -216,6 +216,12 @@ def test_patch_edges_agree_on_both_sides_and_stop_at_silhouettes():
     left, right, up, down = (((mask >> b) & 1) == 1 for b in range(4))
     assert np.array_equal(right[:, :-1], left[:, 1:])  # symmetric across every edge
     assert np.array_equal(down[:-1, :], up[1:, :])
+    # the ridge bits (convex edges) are set only on continuing edges, also symmetric
+    ridge = [((mask >> (5 + b)) & 1) == 1 for b in range(4)]
+    assert all(np.all(~r | c) for r, c in zip(ridge, (left, right, up, down), strict=True))
+    assert np.array_equal(ridge[1][:, :-1], ridge[0][:, 1:])
+    assert np.array_equal(ridge[3][:-1, :], ridge[2][1:, :])
+    assert ridge[1].sum() > 0  # the pole's facets meet in ridges
     # the pole (ids of its triangles) against the wall behind it: no edge continues
     ids = r.read_texture("tri_id").astype(np.int64) - 1
     starts = np.cumsum([0, *(m.indices.shape[0] for m in r.scene.meshes)])

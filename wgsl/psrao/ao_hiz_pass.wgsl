@@ -146,22 +146,7 @@ fn patch_span(s: PsSegment, t: vec2i, mask: u32, f0: f32, f1: f32) -> vec2f {
     return vec2f(fa, fb);
 }
 
-// The point of texel t's patch (plane n . x = d) under its pixel centre.
-fn patch_centre(t: vec2i, n: vec3f, d: f32) -> vec3f {
-    let dir = ps_camera_dir(vec2f(t) + 0.5, vec2f(ps_frame.size), ps_frame.ray_x.xyz, ps_frame.ray_y.xyz, ps_frame.ray_z.xyz);
-    return dir * (d / dot(n, dir));
-}
-
-// Whether the patches of neighbours a and b meet in a convex edge (a ridge
-// towards the eye): each one's centre point lies behind the other's plane.
-// There the surface between them is the farther of the two planes, and b's
-// plane carried over the ridge stands in front of a's surface: a ray that grazes
-// the ridge would pass "behind" b's plane without entering the solid.
-fn convex_joint(ta: vec2i, na: vec3f, da: f32, tb: vec2i, nb: vec3f, db: f32) -> bool {
-    return dot(nb, patch_centre(ta, na, da)) < db && dot(na, patch_centre(tb, nb, db)) < da;
-}
-
-fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap: u32, levels: u32) -> PsMarchResult {
+fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsMarchResult {
     let top = max(levels, 1u) - 1u;
     var out = PsMarchResult(-1.0, 0u, false);
     var best = PS_BIG;  // nearest exact-test hit so far (falloff weights need the nearest)
@@ -176,13 +161,6 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap
     // Whether the ray, where it enters `cur`, is known to be in front of the
     // surface of the texel it came from (the riser test needs it).
     var front_before = true;
-    // The plane of the texel the ray came from, where the previous iteration
-    // tested it at level 0 (the convex-edge rule needs it).
-    // At the start: the pixel's own plane.
-    var prev_ok = true;
-    var prev_t = vec2i(floor(s.a));
-    var prev_n = own_n;
-    var prev_d = own_d;
     var level = 0u;
     loop {
         if (!(f < f_end) || !ps_in_bounds(cur, ps_frame.size)) {
@@ -207,7 +185,6 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap
         var up = false;
         if (in_front || behind) {
             front_before = in_front;
-            prev_ok = false;
             up = level < top;  // skipped: try a coarser cell next
         } else if (level > 0u) {
             level -= 1u;  // a crossing may lie in this cell: look closer
@@ -217,7 +194,6 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap
             let id = ps_load_id(cur);
             if (id == own_id) {
                 front_before = true;  // the ray leaves its own plane in front of it
-                prev_ok = false;
             } else {
                 let pt = ps_patch_unpack(textureLoad(in_hiz_patch, cur, 0));
                 let span = patch_span(s, cur, pt.mask, f, f_exit);
@@ -230,12 +206,17 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap
                     let xb = s.o + tb * s.w;
                     var sa = dot(pt.n, xa) - pt.d;  // > 0: in front (n faces the eye)
                     var sb = dot(pt.n, xb) - pt.d;
-                    let entered = span.x == f && (pt.mask & entry_edge(s, by_x)) != 0u;
-                    if (entered && prev_ok && convex_joint(prev_t, prev_n, prev_d, cur, pt.n, pt.d)) {
-                        // Over a ridge the solid is behind both planes: the ray is
-                        // in front of the surface where it is in front of either.
-                        let pa = dot(prev_n, xa) - prev_d;
-                        let pb = dot(prev_n, xb) - prev_d;
+                    let edge = entry_edge(s, by_x);
+                    let entered = span.x == f && (pt.mask & edge) != 0u;
+                    // Entered over a ridge (docs/march.md, "Convex edges"), and behind
+                    // this plane somewhere (else no test below hits): the solid is
+                    // behind both planes, so the ray is in front of the surface where
+                    // it is in front of either.
+                    let ridge = (pt.mask & (edge << PS_CONVEX_SHIFT)) != 0u;
+                    if (entered && ridge && (sa <= 0.0 || sb <= 0.0)) {
+                        let q = ps_patch_unpack(textureLoad(in_hiz_patch, cur + ps_edge_offset(edge), 0));
+                        let pa = dot(q.n, xa) - q.d;
+                        let pb = dot(q.n, xb) - q.d;
                         if (max(sa, pa) > 0.0 && max(sb, pb) <= 0.0) {
                             // in: when it has passed behind the later of the two
                             let ca = select(ta, ta + (tb - ta) * (pa / (pa - pb)), pa > 0.0);
@@ -267,10 +248,6 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, own_n: vec3f, own_d: f32, r: f32, cap
                     exit_front = span.y == f_exit && sb > 0.0;
                 }
                 front_before = exit_front;
-                prev_ok = true;
-                prev_t = cur;
-                prev_n = pt.n;
-                prev_d = pt.d;
                 if (t_patch < PS_BIG && FALLOFF == 0u) {
                     best = t_patch;
                     break;
@@ -369,7 +346,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         if (!(seg.tb > 0.0)) {
             continue;  // nothing of the segment is on screen in front of the eye
         }
-        let res = ps_march_hiz(seg, own_id, n, dot(n, p), r, cap, levels);
+        let res = ps_march_hiz(seg, own_id, r, cap, levels);
         iterations += res.iterations;
         if (res.t > 0.0) {
             occlusion += ps_hit_weight(res.t, r);

@@ -26,7 +26,8 @@ fn neighbour_offset(k: u32) -> vec2i {
     return select(select(select(vec2i(0, 1), vec2i(0, -1), k == 2u), vec2i(1, 0), k == 1u), vec2i(-1, 0), k == 0u);
 }
 
-// The patch mask of a covered texel: which neighbours continue its plane.
+// The patch mask of a covered texel: which neighbours continue its plane, and
+// which of those meet it in a ridge.
 fn patch_mask(texel: vec2i, n: vec3f, p: vec3f, zc: f32) -> u32 {
     let size = ps_frame.size;
     var mask = PS_PATCH;
@@ -47,6 +48,9 @@ fn patch_mask(texel: vec2i, n: vec3f, p: vec3f, zc: f32) -> u32 {
         let zb = ps_plane_depth(m, qnz.xyz, qpos.xyz);
         if (ps_edge_continues(za, zc, zb, qnz.w)) {
             mask |= 1u << k;
+            if (ps_convex_joint(p, n, qpos.xyz, qnz.xyz)) {
+                mask |= 1u << (PS_CONVEX_SHIFT + k);
+            }
         }
     }
     return mask;

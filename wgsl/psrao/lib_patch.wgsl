@@ -16,6 +16,30 @@ const PS_EDGE_RIGHT: u32 = 2u;  // +x
 const PS_EDGE_UP: u32 = 4u;  // -y (rows grow downwards)
 const PS_EDGE_DOWN: u32 = 8u;  // +y
 const PS_PATCH: u32 = 16u;
+// Bits 5..8: the edge of bit k >> 5 (left, right, up, down) continues into a
+// convex edge, a ridge towards the eye (ps_convex_joint).
+const PS_CONVEX_SHIFT: u32 = 5u;
+
+// Whether the continuing neighbours with centre points pa, pb and normals na,
+// nb (facing the eye) meet in a ridge: each centre lies behind the other's
+// plane. Symmetric in the two, bit for bit (the same two products either way).
+fn ps_convex_joint(pa: vec3f, na: vec3f, pb: vec3f, nb: vec3f) -> bool {
+    return dot(nb, pa) < dot(nb, pb) && dot(na, pb) < dot(na, pa);
+}
+
+// The neighbour across edge bit `edge` (PS_EDGE_*).
+fn ps_edge_offset(edge: u32) -> vec2i {
+    if (edge == PS_EDGE_LEFT) {
+        return vec2i(-1, 0);
+    }
+    if (edge == PS_EDGE_RIGHT) {
+        return vec2i(1, 0);
+    }
+    if (edge == PS_EDGE_UP) {
+        return vec2i(0, -1);
+    }
+    return vec2i(0, 1);
+}
 
 // Relative margin of the pyramid's (inverse) depth bounds: float32 rounding of
 // the depths here and of the ray's depth in the march is a few ulp (2^-23

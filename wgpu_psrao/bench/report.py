@@ -687,6 +687,18 @@ def _style(method: str) -> dict:
     return {**style, "lw": 2.6} if BACK_SUFFIX in method else style
 
 
+def _log_x(ax) -> None:
+    """A log time axis labelled at 1, 2 and 5 of each decade in plain numbers: the
+    default labels every minor tick on axes that span less than a decade, and on a
+    narrow panel they run into each other."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 def plot_error_vs_time(report, path: Path) -> None:
     plt = _pyplot()
     rows = report.rows
@@ -720,7 +732,7 @@ def plot_error_vs_time(report, path: Path) -> None:
                 )
             for th in THRESHOLDS:
                 ax.axhline(th, color="grey", lw=0.6, ls=":")
-            ax.set_xscale("log")
+            _log_x(ax)
             ax.set_yscale("log")
             ax.set_title(f"{scene}, {res[0]}x{res[1]}", fontsize=9)
             ax.set_xlabel("frame time, sum of passes (ms)", fontsize=8)

@@ -214,7 +214,7 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                     // it is in front of either.
                     let ridge = (pt.mask & (edge << PS_CONVEX_SHIFT)) != 0u;
                     if (entered && ridge && (sa <= 0.0 || sb <= 0.0)) {
-                        let q = ps_patch_unpack(textureLoad(in_hiz_patch, cur + ps_edge_offset(edge), 0));
+                        let q = ps_patch_unpack(textureLoad(in_hiz_patch, cur + ps_neighbour_offset(countTrailingZeros(edge)), 0));
                         let pa = dot(q.n, xa) - q.d;
                         let pb = dot(q.n, xb) - q.d;
                         if (max(sa, pa) > 0.0 && max(sb, pb) <= 0.0) {
@@ -336,9 +336,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let clip_e = end.clip_e;
         let se = end.se;
         let g = end.g;
-        // The clipped end as a point of the ray: screen parameter g of the full
-        // segment is ray fraction l = g wo / (g wo + (1 - g) we).
-        let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * clip_e.w);
+        // The clipped end as a point of the ray.
+        let l = ps_ray_fraction(g, clip_o.w, clip_e.w);
         let d = (se - s0) * g;
         let inv_d = select(vec2f(0.0), 1.0 / d, d != vec2f(0.0));
         let wb = mix(clip_o.w, clip_e.w, l);

@@ -67,10 +67,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             // Inside the texel's solid (lib_layers.wgsl)? Not on our own triangle: a
             // ray that leaves its plane stays in front of it.
             if (tri.id != 0u && tri.id != own_id) {
-                // the step's ray point: screen parameter g of the unclipped segment is
-                // ray fraction g wo / (g wo + (1 - g) we) (perspective-correct)
-                let g = f * end.g;
-                let l = (g * clip_o.w) / (g * clip_o.w + (1.0 - g) * end.clip_e.w);
+                // the step's ray point (screen parameter f * g of the unclipped segment)
+                let l = ps_ray_fraction(f * end.g, clip_o.w, end.clip_e.w);
                 if (ps_inside_solid(o + w * (end.reach * l), at, tri.v0, tri.v1, tri.v2)) {
                     occlusion += ps_hit_weight(end.reach * l, r);  // inside the texel's solid
                     break;

@@ -21,18 +21,13 @@
 @group(0) @binding(23) var in_back_normal: texture_2d<f32>;
 //!endif
 
-// Offset of neighbour k: left, right, up, down (the order of the mask bits).
-fn neighbour_offset(k: u32) -> vec2i {
-    return select(select(select(vec2i(0, 1), vec2i(0, -1), k == 2u), vec2i(1, 0), k == 1u), vec2i(-1, 0), k == 0u);
-}
-
 // The patch mask of a covered texel: which neighbours continue its plane, and
 // which of those meet it in a ridge.
 fn patch_mask(texel: vec2i, n: vec3f, p: vec3f, zc: f32) -> u32 {
     let size = ps_frame.size;
     var mask = PS_PATCH;
     for (var k = 0u; k < 4u; k++) {
-        let off = neighbour_offset(k);
+        let off = ps_neighbour_offset(k);
         let q = texel + off;
         if (!ps_in_bounds(q, size)) {
             continue;

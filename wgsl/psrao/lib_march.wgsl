@@ -23,6 +23,13 @@ fn ps_clip_to_rect(a: vec2f, b: vec2f, size: vec2f) -> f32 {
     return 0.0;
 }
 
+// The ray fraction at screen parameter g of a segment whose ends have clip w
+// wo and we: 1/w is affine in screen space, so l = g wo / (g wo + (1 - g) we)
+// (perspective-correct).
+fn ps_ray_fraction(g: f32, wo: f32, we: f32) -> f32 {
+    return (g * wo) / (g * wo + (1.0 - g) * we);
+}
+
 // One direction's march segment, from o (clip position clip_o, pixel s0) along
 // the unit direction w out to the radius r: clipped to the near plane (points
 // behind the eye do not project) it ends at ray distance `reach`, clip position

@@ -27,18 +27,10 @@ fn ps_convex_joint(pa: vec3f, na: vec3f, pb: vec3f, nb: vec3f) -> bool {
     return dot(nb, pa) < dot(nb, pb) && dot(na, pb) < dot(na, pa);
 }
 
-// The neighbour across edge bit `edge` (PS_EDGE_*).
-fn ps_edge_offset(edge: u32) -> vec2i {
-    if (edge == PS_EDGE_LEFT) {
-        return vec2i(-1, 0);
-    }
-    if (edge == PS_EDGE_RIGHT) {
-        return vec2i(1, 0);
-    }
-    if (edge == PS_EDGE_UP) {
-        return vec2i(0, -1);
-    }
-    return vec2i(0, 1);
+// Offset of the neighbour across edge k (the bit index of PS_EDGE_*: left,
+// right, up, down).
+fn ps_neighbour_offset(k: u32) -> vec2i {
+    return select(select(select(vec2i(0, 1), vec2i(0, -1), k == 2u), vec2i(1, 0), k == 1u), vec2i(-1, 0), k == 0u);
 }
 
 // Relative margin of the pyramid's (inverse) depth bounds: float32 rounding of

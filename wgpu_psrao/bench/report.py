@@ -672,6 +672,13 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path: Path) -> None:
+    """Every plot's last step: lay it out, write the PNG, free the figure."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _colors(plt, methods: list[str]) -> dict:
     """One colour per method, shared by the two marches of one psrao storage."""
     cmap = plt.get_cmap("tab10")
@@ -744,9 +751,7 @@ def plot_error_vs_time(report, path: Path) -> None:
         "dashed: psrao's hierarchical march)",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def plot_triangles(report, path: Path) -> None:
@@ -774,9 +779,7 @@ def plot_triangles(report, path: Path) -> None:
         fontsize=9,
     )
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def plot_density(report, path: Path) -> None:
@@ -815,9 +818,7 @@ def plot_density(report, path: Path) -> None:
         fontsize=9,
     )
     ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 # ---------------------------------------------------------------------- files

@@ -162,131 +162,149 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
     // surface of the texel it came from (the riser test needs it).
     var front_before = true;
     var level = 0u;
+    // Aila and Laine's "while-while" traversal (2009, "Understanding the
+    // Efficiency of Ray Traversal on GPUs"): the inner loop only walks the
+    // pyramid, until this lane has a level-0 texel to test or is done; the texel
+    // tests run after it, once for the lanes that found one. Lanes that run in
+    // lock step (a CPU adapter's SIMD lanes execute every branch of a loop body,
+    // masked) then pay for the heavy test once per found texel, not at every
+    // traversal step of any lane. The same steps in the same order as one loop.
     loop {
-        if (!(f < f_end) || !ps_in_bounds(cur, ps_frame.size)) {
-            break;
-        }
-        if (out.iterations >= cap) {
-            out.cut = true;
-            break;
-        }
-        out.iterations += 1u;
-        let cell = cur >> vec2u(level);
-        let lo = cell << vec2u(level);
-        let hi = (cell + 1) << vec2u(level);
-        ex = cell_exit(s, vec2f(lo), vec2f(hi));
-        let f_exit = clamp(ex.x, f, f_end);
-        let exit_by_x = ex.y > 0.5;
-        let bounds = textureLoad(in_hiz, cell, i32(level)).xy;  // (near, far) 1/depth
-        let iz0 = seg_iz(s, f);
-        let iz1 = seg_iz(s, f_exit);
-        let in_front = min(iz0, iz1) > bounds.x;
-        let behind = max(iz0, iz1) < bounds.y;
-        var up = false;
-        if (in_front || behind) {
+        var found = false;
+        var f_exit = f;
+        var exit_by_x = by_x;
+        loop {
+            if (!(f < f_end) || !ps_in_bounds(cur, ps_frame.size)) {
+                break;
+            }
+            if (out.iterations >= cap) {
+                out.cut = true;
+                break;
+            }
+            out.iterations += 1u;
+            let cell = cur >> vec2u(level);
+            let lo = cell << vec2u(level);
+            let hi = (cell + 1) << vec2u(level);
+            ex = cell_exit(s, vec2f(lo), vec2f(hi));
+            f_exit = clamp(ex.x, f, f_end);
+            exit_by_x = ex.y > 0.5;
+            let bounds = textureLoad(in_hiz, cell, i32(level)).xy;  // (near, far) 1/depth
+            let iz0 = seg_iz(s, f);
+            let iz1 = seg_iz(s, f_exit);
+            let in_front = min(iz0, iz1) > bounds.x;
+            let behind = max(iz0, iz1) < bounds.y;
+            if (!(in_front || behind)) {
+                if (level > 0u) {
+                    level -= 1u;  // a crossing may lie in this cell: look closer
+                    continue;
+                }
+                found = true;  // level 0: test this texel
+                break;
+            }
             front_before = in_front;
-            up = level < top;  // skipped: try a coarser cell next
-        } else if (level > 0u) {
-            level -= 1u;  // a crossing may lie in this cell: look closer
-            continue;
-        } else {
-            // Level 0: the texel's patch, then its stored triangle.
-            let id = ps_load_id(cur);
-            if (id == own_id) {
-                front_before = true;  // the ray leaves its own plane in front of it
-            } else {
-                let pt = ps_patch_unpack(textureLoad(in_hiz_patch, cur, 0));
-                let span = patch_span(s, cur, pt.mask, f, f_exit);
-                var exit_front = false;
-                var t_patch = PS_BIG;
-                if (span.x <= span.y) {
-                    let ta = seg_t(s, span.x);
-                    let tb = seg_t(s, span.y);
-                    let xa = s.o + ta * s.w;
-                    let xb = s.o + tb * s.w;
-                    var sa = dot(pt.n, xa) - pt.d;  // > 0: in front (n faces the eye)
-                    var sb = dot(pt.n, xb) - pt.d;
-                    let edge = entry_edge(s, by_x);
-                    let entered = span.x == f && (pt.mask & edge) != 0u;
-                    // Entered over a ridge (docs/march.md, "Convex edges"), and behind
-                    // this plane somewhere (else no test below hits): the solid is
-                    // behind both planes, so the ray is in front of the surface where
-                    // it is in front of either.
-                    let ridge = (pt.mask & (edge << PS_CONVEX_SHIFT)) != 0u;
-                    if (entered && ridge && (sa <= 0.0 || sb <= 0.0)) {
-                        let q = ps_patch_unpack(textureLoad(in_hiz_patch, cur + ps_neighbour_offset(countTrailingZeros(edge)), 0));
-                        let pa = dot(q.n, xa) - q.d;
-                        let pb = dot(q.n, xb) - q.d;
-                        if (max(sa, pa) > 0.0 && max(sb, pb) <= 0.0) {
-                            // in: when it has passed behind the later of the two
-                            let ca = select(ta, ta + (tb - ta) * (pa / (pa - pb)), pa > 0.0);
-                            let cb = select(ta, ta + (tb - ta) * (sa / (sa - sb)), sa > 0.0);
-                            t_patch = max(ca, cb);
-                        }
-                        sa = max(sa, pa);
-                        sb = max(sb, pb);
-                    } else if (entered && front_before && sa <= 0.0) {
-                        t_patch = ta;  // through the step between two planes
-                    } else if ((sa > 0.0 && sb <= 0.0) || (sa <= 0.0 && sb > 0.0)) {
-                        t_patch = ta + (tb - ta) * (sa / (sa - sb));
-                    }
-//!if LAYERS
-                    // Behind the front plane all across: inside the solid wherever it
-                    // is also in front of the back plane (lib_layers.wgsl).
-                    let bp = textureLoad(in_back_position, cur, 0);
-                    if (t_patch == PS_BIG && sa <= 0.0 && sb <= 0.0 && bp.w != 0.0) {
-                        let bn = textureLoad(in_back_normal, cur, 0).xyz;
-                        let ba = dot(bn, s.o + ta * s.w - bp.xyz);
-                        let bb = dot(bn, s.o + tb * s.w - bp.xyz);
-                        if (ba > 0.0) {
-                            t_patch = ta;
-                        } else if (bb > 0.0) {
-                            t_patch = ta + (tb - ta) * (ba / (ba - bb));
-                        }
-                    }
-//!endif
-                    exit_front = span.y == f_exit && sb > 0.0;
-                }
-                front_before = exit_front;
-                if (t_patch < PS_BIG && FALLOFF == 0u) {
-                    best = t_patch;
-                    break;
-                }
-                // The exact test of the stored triangle, once per triangle: it
-                // reaches beyond the texel (large triangles; thin objects, whose
-                // silhouette texels hold half a patch).
-                // The texel's plane is the triangle's: a ray that does not cross
-                // it within R cannot hit the triangle (a cheap cull of the test).
-                let t_plane = (pt.d - dot(pt.n, s.o)) / dot(pt.n, s.w);
-                if (id != last_id && t_plane > 0.0 && t_plane <= r) {
-                    last_id = id;
-                    let tri = ps_load_triangle(cur);
-                    let t = ps_intersect_triangle(s.o, s.w, tri.v0, tri.v1, tri.v2, r);
-                    if (t > 0.0) {
-                        best = min(best, t);
-                        if (FALLOFF == 0u) {
-                            break;  // any hit occludes fully: no need for the nearest
-                        }
-                        if (t < s.tb) {
-                            f_end = min(f_end, seg_f(s, t));  // only nearer hits matter now
-                        }
-                    }
-                }
-                if (t_patch < PS_BIG) {
-                    best = min(best, t_patch);
-                    break;
-                }
+            cur = next_texel(s, cur, lo, hi, f_exit, exit_by_x);
+            by_x = exit_by_x;
+            f = f_exit;
+            // Skipped: try a coarser cell next, but only one not tried yet: the
+            // parent of the cell just skipped was refused (that is how the march
+            // got down here) unless the step left it.
+            if (level < top && any((cur >> vec2u(level + 1u)) != (cell >> vec2u(1u)))) {
+                level += 1u;
             }
         }
-        cur = next_texel(s, cur, lo, hi, f_exit, exit_by_x);
+        if (!found) {
+            break;
+        }
+        // Level 0: the texel's patch, then its stored triangle.
+        let id = ps_load_id(cur);
+        if (id == own_id) {
+            front_before = true;  // the ray leaves its own plane in front of it
+        } else {
+            let pt = ps_patch_unpack(textureLoad(in_hiz_patch, cur, 0));
+            let span = patch_span(s, cur, pt.mask, f, f_exit);
+            var exit_front = false;
+            var t_patch = PS_BIG;
+            if (span.x <= span.y) {
+                let ta = seg_t(s, span.x);
+                let tb = seg_t(s, span.y);
+                let xa = s.o + ta * s.w;
+                let xb = s.o + tb * s.w;
+                var sa = dot(pt.n, xa) - pt.d;  // > 0: in front (n faces the eye)
+                var sb = dot(pt.n, xb) - pt.d;
+                let edge = entry_edge(s, by_x);
+                let entered = span.x == f && (pt.mask & edge) != 0u;
+                // Entered over a ridge (docs/march.md, "Convex edges"), and behind
+                // this plane somewhere (else no test below hits): the solid is
+                // behind both planes, so the ray is in front of the surface where
+                // it is in front of either.
+                let ridge = (pt.mask & (edge << PS_CONVEX_SHIFT)) != 0u;
+                if (entered && ridge && (sa <= 0.0 || sb <= 0.0)) {
+                    let q = ps_patch_unpack(textureLoad(in_hiz_patch, cur + ps_neighbour_offset(countTrailingZeros(edge)), 0));
+                    let pa = dot(q.n, xa) - q.d;
+                    let pb = dot(q.n, xb) - q.d;
+                    if (max(sa, pa) > 0.0 && max(sb, pb) <= 0.0) {
+                        // in: when it has passed behind the later of the two
+                        let ca = select(ta, ta + (tb - ta) * (pa / (pa - pb)), pa > 0.0);
+                        let cb = select(ta, ta + (tb - ta) * (sa / (sa - sb)), sa > 0.0);
+                        t_patch = max(ca, cb);
+                    }
+                    sa = max(sa, pa);
+                    sb = max(sb, pb);
+                } else if (entered && front_before && sa <= 0.0) {
+                    t_patch = ta;  // through the step between two planes
+                } else if ((sa > 0.0 && sb <= 0.0) || (sa <= 0.0 && sb > 0.0)) {
+                    t_patch = ta + (tb - ta) * (sa / (sa - sb));
+                }
+//!if LAYERS
+                // Behind the front plane all across: inside the solid wherever it
+                // is also in front of the back plane (lib_layers.wgsl).
+                let bp = textureLoad(in_back_position, cur, 0);
+                if (t_patch == PS_BIG && sa <= 0.0 && sb <= 0.0 && bp.w != 0.0) {
+                    let bn = textureLoad(in_back_normal, cur, 0).xyz;
+                    let ba = dot(bn, s.o + ta * s.w - bp.xyz);
+                    let bb = dot(bn, s.o + tb * s.w - bp.xyz);
+                    if (ba > 0.0) {
+                        t_patch = ta;
+                    } else if (bb > 0.0) {
+                        t_patch = ta + (tb - ta) * (ba / (ba - bb));
+                    }
+                }
+//!endif
+                exit_front = span.y == f_exit && sb > 0.0;
+            }
+            front_before = exit_front;
+            if (t_patch < PS_BIG && FALLOFF == 0u) {
+                best = t_patch;
+                break;
+            }
+            // The exact test of the stored triangle, once per triangle: it
+            // reaches beyond the texel (large triangles; thin objects, whose
+            // silhouette texels hold half a patch).
+            // The texel's plane is the triangle's: a ray that does not cross
+            // it within R cannot hit the triangle (a cheap cull of the test).
+            let t_plane = (pt.d - dot(pt.n, s.o)) / dot(pt.n, s.w);
+            if (id != last_id && t_plane > 0.0 && t_plane <= r) {
+                last_id = id;
+                let tri = ps_load_triangle(cur);
+                let t = ps_intersect_triangle(s.o, s.w, tri.v0, tri.v1, tri.v2, r);
+                if (t > 0.0) {
+                    best = min(best, t);
+                    if (FALLOFF == 0u) {
+                        break;  // any hit occludes fully: no need for the nearest
+                    }
+                    if (t < s.tb) {
+                        f_end = min(f_end, seg_f(s, t));  // only nearer hits matter now
+                    }
+                }
+            }
+            if (t_patch < PS_BIG) {
+                best = min(best, t_patch);
+                break;
+            }
+        }
+        cur = next_texel(s, cur, cur, cur + 1, f_exit, exit_by_x);
         by_x = exit_by_x;
         f = f_exit;
-        // Go up only into a coarser cell not tried yet: the parent of the cell
-        // just skipped was refused (that is how the march got down here) unless
-        // the step left it.
-        if (up && any((cur >> vec2u(level + 1u)) != (cell >> vec2u(1u)))) {
-            level += 1u;
-        }
     }
     if (best < PS_BIG) {
         out.t = best;

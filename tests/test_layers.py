@@ -14,7 +14,7 @@ from wgpu_psrao.camera import Camera
 from wgpu_psrao.reference_cli import reference_for_renderer
 from wgpu_psrao.scene import Mesh, Scene
 from wgpu_psrao.settings import Settings
-from wgpu_psrao.solids import mesh_is_closed, triangle_solid_codes
+from wgpu_psrao.solids import back_cull_mode, mesh_is_closed, triangle_solid_codes
 
 
 # ------------------------------------------------------------- closed meshes
@@ -135,6 +135,37 @@ def test_back_layer_lies_behind_the_front_on_the_same_solid():
     assert np.all(codes[fid[ok]] > 0)
     # where the front is the (open) floor there is no back layer
     assert not np.any(has & (codes[np.maximum(fid, 0)] == 0))
+
+
+def test_back_pass_culls_only_faces_it_would_discard():
+    codes = np.array([0, 4, 4, 6], np.uint32)  # an open mesh, two closed ones wound outward
+    assert back_cull_mode(codes) == "front"
+    assert back_cull_mode(codes | np.array([0, 1, 1, 1], np.uint32)) == "back"  # all inward
+    assert back_cull_mode(codes | np.array([0, 0, 0, 1], np.uint32)) == "none"  # both
+    assert back_cull_mode(np.zeros(3, np.uint32)) is None  # no solid: nothing to draw
+
+
+@pytest.mark.parametrize("flip", [(), ("ball", "box"), ("ball",)])
+def test_culled_back_pass_stores_what_the_unculled_one_does(flip, monkeypatch):
+    # the raster's culling drops exactly the fragments back_candidate would discard,
+    # for closed meshes wound outward, inward, and both in one scene
+    import wgpu_psrao.solids as solids
+
+    scene = ball_on_floor()
+    for m in scene.meshes:
+        if m.name in flip:
+            m.indices = np.ascontiguousarray(m.indices[:, ::-1])
+    codes = triangle_solid_codes(scene.meshes)
+    assert back_cull_mode(codes) == {0: "front", 2: "back", 1: "none"}[len(flip)]
+    s = Settings(width=80, height=60, samples=2, storage="triangle-id", layers=2)
+    out = []
+    for cull in (solids.back_cull_mode, lambda codes: "none"):
+        monkeypatch.setattr(solids, "back_cull_mode", cull)
+        r = Renderer(scene, s)
+        r.render(outputs=("ao",))
+        out.append((r.read_texture("back_tri_id"), r.ao()))
+    assert (out[0][0] > 0).sum() > 500  # the ball's and the box's back faces
+    assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
 
 
 def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():

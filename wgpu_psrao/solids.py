@@ -56,3 +56,19 @@ def triangle_solid_codes(meshes) -> np.ndarray:
         code = 0 if closed == 0 else 2 * (i + 1) + (1 if closed < 0 else 0)
         out.append(np.full(m.triangle_count, code, dtype=np.uint32))
     return np.concatenate(out) if out else np.zeros(0, np.uint32)
+
+
+def back_cull_mode(codes: np.ndarray) -> str | None:
+    """The cull mode of the back layer's raster pass for per-triangle ``codes``
+    (triangle_solid_codes): its candidates are the back faces of closed meshes in
+    their own orientation, so when every closed mesh winds one way the raster can
+    drop the other side's triangles before they reach the fragment stage (which
+    would discard them); "none" when both orientations occur, None when no mesh is
+    closed (nothing to draw: the back layer stays empty)."""
+    closed = codes[codes != 0]
+    if closed.size == 0:
+        return None
+    flipped = (closed & 1) == 1
+    if flipped.all():
+        return "back"  # wound inward: their back faces are the raster's front faces
+    return "none" if flipped.any() else "front"

@@ -87,7 +87,7 @@ class TrianglePass(Pass):
                 label=f"psrao:{self.name}", bind_group_layouts=[layout]
             ),
             vertex={"module": module, "entry_point": "vs_main", "buffers": []},
-            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            primitive={"topology": "triangle-list", "cull_mode": self.cull_mode() or "none"},
             depth_stencil={
                 "format": "depth32float",
                 "depth_write_enabled": True,
@@ -99,6 +99,11 @@ class TrianglePass(Pass):
                 "targets": [{"format": fmt} for _, fmt in self.targets(plan)],
             },
         )
+
+    def cull_mode(self) -> str | None:
+        """Which faces the raster drops; None: draw nothing. The front layer keeps
+        both sides (open meshes are seen from either)."""
+        return "none"
 
     def encode(self, r, plan, encoder, timestamp_writes):
         pipeline = r.pipeline(self, plan)
@@ -126,7 +131,8 @@ class TrianglePass(Pass):
         )
         rp.set_pipeline(pipeline)
         rp.set_bind_group(0, bind_group)
-        rp.draw(3 * r.triangle_count, 1, 0, 0)  # non-indexed: vertex pulling
+        if self.cull_mode() is not None:
+            rp.draw(3 * r.triangle_count, 1, 0, 0)  # non-indexed: vertex pulling
         rp.end()
 
 
@@ -141,6 +147,16 @@ class BackTrianglePass(TrianglePass):
 
     name = "back"
     depth = "back_depth"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._cull: str | None = "none"  # of the scene prepared last (back_cull_mode)
+
+    def cull_mode(self) -> str | None:
+        return self._cull
+
+    def pipeline_key(self, plan) -> tuple:
+        return (*super().pipeline_key(plan), self._cull)
 
     def targets(self, plan) -> list[tuple[str, str]]:
         from ..frame import BACK
@@ -163,7 +179,9 @@ class BackTrianglePass(TrianglePass):
         }
 
     def prepare(self, r, plan) -> None:
-        """Per triangle, which closed mesh it belongs to (solids.py)."""
-        from ..solids import triangle_solid_codes
+        """Per triangle, which closed mesh it belongs to, and so which faces the raster
+        can cull (solids.py)."""
+        from ..solids import back_cull_mode, triangle_solid_codes
 
         self.scene_buffer(r, "tri_solid", lambda scene: triangle_solid_codes(scene.meshes))
+        self._cull = back_cull_mode(self._scene_data["tri_solid"][1])

@@ -41,43 +41,60 @@ fn trace(o: vec3f, d: vec3f, t_max_in: f32) -> f32 {
     var sp = 0u;
     var node = 0u;
     let n_nodes = arrayLength(&bvh_nodes) / 2u;
+    // "While-while" traversal (Aila and Laine 2009, "Understanding the Efficiency
+    // of Ray Traversal on GPUs"): the inner loop walks the tree until this lane
+    // reaches a leaf its ray enters, or is done; the leaf's triangles are tested
+    // after it. Lanes run in lock step and a CPU adapter executes every branch of
+    // a loop body masked, so nesting the leaf test in the walk made every node
+    // visit pay for it. The same visits and tests in the same order.
     loop {
-        if (node >= n_nodes) {
-            break;
-        }
-        let a = bvh_nodes[2u * node];
-        let b = bvh_nodes[2u * node + 1u];
-        var descend = false;
-        if (hits_box(o, inv, a.xyz, b.xyz, t_max)) {
-            let first = bitcast<u32>(a.w);
-            let count = bitcast<u32>(b.w);
-            if (count == 0u) {
-                if (sp < STACK_SIZE) {
-                    stack[sp] = first + 1u;
-                    sp++;
-                }
-                node = first;
-                descend = true;
-            } else {
-                for (var k = 0u; k < count; k++) {
-                    let tri = ps_mesh_triangle(bvh_order[first + k]);
-                    let t = ps_intersect_triangle(o, d, tri.v0, tri.v1, tri.v2, t_max);
-                    if (t > 0.0) {
-                        best = t;
-                        t_max = t;
-                        if (FALLOFF == 0u) {
-                            return best;
-                        }
-                    }
-                }
-            }
-        }
-        if (!descend) {
-            if (sp == 0u) {
+        var leaf = vec2u(0u);  // (first, count) of the leaf to test
+        loop {
+            if (node >= n_nodes) {
                 break;
             }
-            sp--;
-            node = stack[sp];
+            let a = bvh_nodes[2u * node];
+            let b = bvh_nodes[2u * node + 1u];
+            var descend = false;
+            if (hits_box(o, inv, a.xyz, b.xyz, t_max)) {
+                let first = bitcast<u32>(a.w);
+                let count = bitcast<u32>(b.w);
+                if (count == 0u) {
+                    if (sp < STACK_SIZE) {
+                        stack[sp] = first + 1u;
+                        sp++;
+                    }
+                    node = first;
+                    descend = true;
+                } else {
+                    leaf = vec2u(first, count);
+                }
+            }
+            if (!descend) {
+                if (sp == 0u) {
+                    node = n_nodes;  // the walk ends after this leaf, if any
+                } else {
+                    sp--;
+                    node = stack[sp];
+                }
+            }
+            if (leaf.y > 0u) {
+                break;
+            }
+        }
+        if (leaf.y == 0u) {
+            break;
+        }
+        for (var k = 0u; k < leaf.y; k++) {
+            let tri = ps_mesh_triangle(bvh_order[leaf.x + k]);
+            let t = ps_intersect_triangle(o, d, tri.v0, tri.v1, tri.v2, t_max);
+            if (t > 0.0) {
+                best = t;
+                t_max = t;
+                if (FALLOFF == 0u) {
+                    return best;
+                }
+            }
         }
     }
     return best;

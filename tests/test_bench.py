@@ -284,6 +284,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     # the checks, recomputed from the CSV files (6-digit rounding of the CSV aside)
     checks = summary["checks"]
     runs = [_num(r) for r in rows if (int(r["width"]), int(r["height"])) == big]
+    march_seen = set()
     for scene, group in [("thin", runs)] + [
         (f"density {n}", [r for r in den if r["triangles"] == n]) for n in counts
     ]:
@@ -300,6 +301,18 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
                 )
                 assert got["verdict"].split(" (")[0] == want["verdict"].split(" (")[0]
                 assert got["verdict"] in table
+        # the march check: hierarchical against linear with the same layer count
+        for layers, back in (("1", ""), ("2", "+back")):
+            h = [r for r in group if r["method"].startswith(f"psrao-h{back}/")]
+            li = [r for r in group if r["method"].startswith(f"psrao{back}/")]
+            if h and li:
+                got = checks["march"][scene][layers]
+                want = bench.front_check(h, li)
+                assert got["budgets"] == want["budgets"], (scene, layers)
+                assert got["verdict"].split(" (")[0] == want["verdict"].split(" (")[0]
+                assert f"| {scene} | {layers} | {got['verdict']} |" in table
+                march_seen.add(layers)
+    assert march_seen == {"1", "2"}
     d = checks["density"]
     assert (d["coarsest_triangles"], d["finest_triangles"]) == (counts[0], counts[-1])
     for method, c in d["methods"].items():

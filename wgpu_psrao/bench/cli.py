@@ -150,6 +150,7 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
     res = tuple(summary["resolution"] or ())
     checks = {
         "pareto": rp.pareto_checks(rp.scene_groups(report)),
+        "march": rp.march_checks(rp.scene_groups(report)),
         "density": rp.density_check(report.density_rows),
         "triangles": rp.triangle_check(report.triangle_rows),
         "cost": rp.cost_check(report.cost_rows),

@@ -269,6 +269,21 @@ def pareto_checks(groups: dict[str, list[dict]]) -> dict:
     return out
 
 
+def march_checks(groups: dict[str, list[dict]]) -> dict:
+    """Per scene and layer count: the hierarchical march (all its storages) against the
+    linear one at equal time (front_check), what issue 10 makes the default hang on."""
+    out = {}
+    for scene, rows in groups.items():
+        res = {}
+        for layers, (hier, lin) in {1: (HIER, LINEAR), 2: (HIER_BACK, LINEAR_BACK)}.items():
+            h, li = family(rows, hier), family(rows, lin)
+            if h and li:
+                res[layers] = front_check(h, li)
+        if res:
+            out[scene] = res
+    return out
+
+
 def scene_groups(report) -> dict[str, list[dict]]:
     """runs.csv per scene at the table's resolution, and the density sweep per tessellation."""
     groups: dict[str, list[dict]] = {}
@@ -403,6 +418,20 @@ def checks_markdown(checks: dict) -> list[str]:
             for march, peers in marches.items():
                 for peer, c in peers.items():
                     lines.append(f"| {scene} | {march} | {peer} | {c['verdict']} |")
+        lines.append("")
+    mc = checks.get("march", {})
+    if mc:
+        lines += [
+            "March check: at each time budget at which either has a run, the best MAE of "
+            "the hierarchical march (all its storages) within it against the linear "
+            "march's, with the same layer count.",
+            "",
+            "| scene | layers | hierarchical against linear |",
+            "|---|---|---|",
+        ]
+        for scene, by_layers in mc.items():
+            for layers, c in by_layers.items():
+                lines.append(f"| {scene} | {layers} | {c['verdict']} |")
         lines.append("")
     d = checks.get("density")
     if d:

@@ -182,6 +182,16 @@ def test_pyramid_bounds_are_conservative_against_float64():
             corners.append(np.einsum("ijk,ijk->ij", n, dirs) / np.where(covered, d, 1.0))
     corners = np.stack(corners)
     near64, far64 = corners.max(axis=0), corners.min(axis=0)
+    # the far bound reaches the stored triangle's deepest vertex too (its exact test
+    # reaches beyond the footprint): view depth = clip w, float64
+    vp = params["view_proj"].astype(np.float64).T  # back to [row][col]
+    deepest = np.zeros((h, w))
+    for k in range(3):
+        v = r.read_texture(f"tri_v{k}").astype(np.float64)[..., :3]
+        deepest = np.maximum(deepest, v @ vp[3, :3] + vp[3, 3])
+    far64 = np.where(
+        deepest > 0, np.minimum(far64, 1.0 / np.where(deepest > 0, deepest, 1.0)), far64
+    )
     level0 = r.read_texture("hiz", 0)
     ok = covered & (far64 > 0)
     assert ok.sum() > 0.5 * w * h

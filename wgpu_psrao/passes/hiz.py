@@ -50,12 +50,18 @@ class HizPass(ComputePass):
     stage = "surface"  # reads only the surface: re-runs when it does
 
     def bindings(self, plan):
+        from .base import storage_bindings
         from .occlusion import BACK_BINDINGS
 
-        return [*BASE_BINDINGS, *(BACK_BINDINGS if plan.back else [])]
+        out = [
+            *BASE_BINDINGS,
+            *(BACK_BINDINGS if plan.back else []),
+            *storage_bindings(plan.storage),
+        ]
+        return list({b.index: b for b in out}.values())
 
     def defines(self, plan):
-        return {"LAYERS": int(plan.back)}
+        return {"LAYERS": int(plan.back), "STORAGE": plan.storage.replace("-", "_")}
 
     def create_pipeline(self, r, plan):
         return super().create_pipeline(r, plan), self._reduce_pipeline(r)

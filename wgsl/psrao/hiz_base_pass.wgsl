@@ -9,6 +9,7 @@
 //! include "lib_frame.wgsl"
 //! include "lib_camera.wgsl"
 //! include "lib_patch.wgsl"
+//! include "storage_{STORAGE}.wgsl"
 
 @group(0) @binding(20) var in_position: texture_2d<f32>;
 @group(0) @binding(21) var in_normal: texture_2d<f32>;
@@ -77,6 +78,19 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     // bounds of the plane as the march decodes it, so the two agree
     let pt = ps_patch_unpack(packed);
     var bounds = ps_patch_bounds(texel, pt.n, pt.d);
+    // The exact test of the stored triangle reaches beyond the footprint (a large
+    // triangle's hidden part), so a ray is behind the texel only when it is behind
+    // the whole triangle: the far bound reaches its deepest vertex.
+    let tri = ps_load_triangle(texel);
+    let wv = vec3f(
+        (ps_frame.view_proj * vec4f(tri.v0, 1.0)).w,
+        (ps_frame.view_proj * vec4f(tri.v1, 1.0)).w,
+        (ps_frame.view_proj * vec4f(tri.v2, 1.0)).w,
+    );
+    let w_far = max(wv.x, max(wv.y, wv.z));
+    if (w_far > 0.0) {
+        bounds.y = min(bounds.y, (1.0 / w_far) * (1.0 - PS_HIZ_MARGIN));
+    }
 //!if LAYERS
     let bp = textureLoad(in_back_position, texel, 0);
     if (bp.w != 0.0) {

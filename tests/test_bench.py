@@ -176,6 +176,7 @@ def test_density_and_thin_checks():
     thin = [
         row("psrao-h/packed32", 0, 4, 0.012, 10.0),
         row("psrao-h/float", 0, 4, 0.004, 30.0),
+        row("psrao-h+back/float", 0, 4, 0.003, 50.0),  # the march with two layers counts
         row("gtao", 0, 4, 0.03, 5.0),
         row("hbao", 0, 4, 0.02, 12.0),
         row("rtao", 0, 4, 0.001, 12.0),  # the ray tracer is beside the comparison, not in it
@@ -184,6 +185,7 @@ def test_density_and_thin_checks():
     assert t["psrao-h"]["mae"] == 0.012 and t["best_peer"]["method"] == "hbao"
     assert not t["at_most_half"] and t["ratio"] == pytest.approx(0.6)
     assert bench.report.thin_check(thin, 40.0)["at_most_half"]
+    assert bench.report.thin_check(thin, 60.0)["psrao-h"]["method"] == "psrao-h+back/float"
 
 
 def test_ssim_is_one_for_equal_images_and_lower_otherwise():
@@ -324,7 +326,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     t = checks["thin"]
     assert t["budget_ms"] == summary["budget_ms"]
     within = [r for r in runs if r["sum_pass_ms"] <= t["budget_ms"]]
-    ours = [r["mae"] for r in within if r["method"].startswith("psrao-h/")]
+    ours = [r["mae"] for r in within if r["method"].startswith(("psrao-h/", "psrao-h+back/"))]
     peers = [
         r["mae"] for r in within if not r["method"].startswith("psrao") and r["method"] != "rtao"
     ]

@@ -325,12 +325,13 @@ def density_check(rows: list[dict]) -> dict:
 
 
 def thin_check(rows: list[dict], budget: float) -> dict | None:
-    """On ``thin``: psrao-h's best MAE within the budget against 0.5 x the best screen-space
-    peer's (the ray tracer, which sees the whole scene, is reported beside it)."""
+    """On ``thin``: the hierarchical march's best MAE within the budget (every storage,
+    one layer or two) against 0.5 x the best screen-space peer's (the ray tracer, which
+    sees the whole scene, is reported beside it)."""
     sel = [r for r in rows if r["scene"] == "thin"]
     if not sel:
         return None
-    ours = best_within(family(sel, HIER), budget)
+    ours = best_within(family(sel, HIER) + family(sel, HIER_BACK), budget)
     peer = best_within(screen_space_peers(sel), budget)
     tracer = best_within([r for r in sel if r["method"] == RAY_TRACER], budget)
     ok = ours is not None and peer is not None and ours["mae"] <= 0.5 * peer["mae"]

@@ -56,6 +56,68 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
         let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
         var last_id = own_id;
+//!if LAYERS
+        // While-while (as the hierarchical march, ao_hiz_pass.wgsl): the inner loop
+        // runs the steps until one's ray point lies behind the front plane of its
+        // texel's triangle; the back-layer test of that step runs after it, then
+        // the step's exact test, and the steps go on. A CPU adapter executes every
+        // branch of a loop body for all its lanes, so the back plane's two fetches
+        // inside the loop were paid at every step. The same tests in the same order.
+        var k = 0u;
+        loop {
+            var pending = false;
+            var at = vec2i(0);
+            var tri: PsTri;
+            var x = vec3f(0.0);
+            var t_x = 0.0;
+            for (; k < n_steps; k++) {
+                let f = (f32(k) + jitter) / f32(n_steps);
+                at = vec2i(floor(mix(s0, s1, f)));
+                if (!ps_in_bounds(at, size)) {
+                    k = n_steps;  // left the screen: nothing more is known along this direction
+                    break;
+                }
+                tri = ps_load_triangle(at);
+                // Inside the texel's solid (lib_layers.wgsl)? Not on our own triangle: a
+                // ray that leaves its plane stays in front of it.
+                if (tri.id != 0u && tri.id != own_id) {
+                    // the step's ray point (screen parameter f * g of the unclipped segment)
+                    let l = ps_ray_fraction(f * end.g, clip_o.w, end.clip_e.w);
+                    t_x = end.reach * l;
+                    x = o + w * t_x;
+                    if (ps_behind_front(x, tri.v0, tri.v1, tri.v2)) {
+                        pending = true;
+                        break;
+                    }
+                }
+                if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
+                    continue;  // empty texel, or the triangle just tested, or our own
+                }
+                last_id = tri.id;
+                let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
+                if (t > 0.0) {
+                    occlusion += ps_hit_weight(t, r);
+                    break;  // pending stays false: the direction is done
+                }
+            }
+            if (!pending) {
+                break;
+            }
+            if (ps_inside_back(x, at)) {
+                occlusion += ps_hit_weight(t_x, r);  // inside the texel's solid
+                break;
+            }
+            k++;
+            if (tri.id != last_id) {  // not empty and not our own: checked above
+                last_id = tri.id;
+                let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
+                if (t > 0.0) {
+                    occlusion += ps_hit_weight(t, r);
+                    break;
+                }
+            }
+        }
+//!else
         for (var k = 0u; k < n_steps; k++) {
             let f = (f32(k) + jitter) / f32(n_steps);
             let at = vec2i(floor(mix(s0, s1, f)));
@@ -63,18 +125,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 break;  // left the screen: nothing more is known along this direction
             }
             let tri = ps_load_triangle(at);
-//!if LAYERS
-            // Inside the texel's solid (lib_layers.wgsl)? Not on our own triangle: a
-            // ray that leaves its plane stays in front of it.
-            if (tri.id != 0u && tri.id != own_id) {
-                // the step's ray point (screen parameter f * g of the unclipped segment)
-                let l = ps_ray_fraction(f * end.g, clip_o.w, end.clip_e.w);
-                if (ps_inside_solid(o + w * (end.reach * l), at, tri.v0, tri.v1, tri.v2)) {
-                    occlusion += ps_hit_weight(end.reach * l, r);  // inside the texel's solid
-                    break;
-                }
-            }
-//!endif
             if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
                 continue;  // empty texel, or the triangle just tested, or our own
             }
@@ -85,6 +135,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 break;
             }
         }
+//!endif
     }
     let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
     textureStore(out_ao, px.out, vec4f(ao));

@@ -9,18 +9,23 @@
 @group(0) @binding(22) var in_back_position: texture_2d<f32>;
 @group(0) @binding(23) var in_back_normal: texture_2d<f32>;
 
-// Whether camera-relative point x lies inside texel t's solid, whose front
-// surface is the texel's stored triangle v0 v1 v2 (the march has fetched it: its
-// plane is the one the surface pass put the texel's point on, so the front test
-// needs no G-buffer fetch, and the back layer is read only behind it). Strict,
+// Camera-relative point x lies inside texel t's solid when it is behind the
+// front plane of the texel's stored triangle v0 v1 v2 (ps_behind_front: the
+// march has fetched it, and its plane is the one the surface pass put the
+// texel's point on, so the test needs no G-buffer fetch) and in front of its
+// back plane (ps_inside_back, read only behind the front one). Strict,
 // positive-form tests: NaN and a degenerate triangle are never inside.
-fn ps_inside_solid(x: vec3f, t: vec2i, v0: vec3f, v1: vec3f, v2: vec3f) -> bool {
+
+// Behind the front plane: on the side of the triangle's plane away from the eye
+// (the origin).
+fn ps_behind_front(x: vec3f, v0: vec3f, v1: vec3f, v2: vec3f) -> bool {
     let nf = cross(v1 - v0, v2 - v0);
     let side = dot(nf, x - v0);
-    // behind the front plane: on the side away from the eye (the origin)
-    if (!(side * dot(nf, v0) > 0.0)) {
-        return false;
-    }
+    return side * dot(nf, v0) > 0.0;
+}
+
+// In front of texel t's back plane, where the texel has one.
+fn ps_inside_back(x: vec3f, t: vec2i) -> bool {
     let bp = textureLoad(in_back_position, t, 0);
     if (bp.w == 0.0) {
         return false;  // no back face of the same closed mesh: no thickness known

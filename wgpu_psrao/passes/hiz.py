@@ -53,12 +53,11 @@ class HizPass(ComputePass):
         from .base import storage_bindings
         from .occlusion import BACK_BINDINGS
 
-        out = [
+        return [
             *BASE_BINDINGS,
             *(BACK_BINDINGS if plan.back else []),
             *storage_bindings(plan.storage),
         ]
-        return list({b.index: b for b in out}.values())
 
     def defines(self, plan):
         return {"LAYERS": int(plan.back), "STORAGE": plan.storage.replace("-", "_")}

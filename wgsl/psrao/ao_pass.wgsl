@@ -56,28 +56,30 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
         let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
         var last_id = own_id;
-//!if LAYERS
-        // While-while (as the hierarchical march, ao_hiz_pass.wgsl): the inner loop
-        // runs the steps until one's ray point lies behind the front plane of its
-        // texel's triangle; the back-layer test of that step runs after it, then
-        // the step's exact test, and the steps go on. A CPU adapter executes every
-        // branch of a loop body for all its lanes, so the back plane's two fetches
-        // inside the loop were paid at every step. The same tests in the same order.
+        // With two layers this is a while-while loop (as the hierarchical march,
+        // ao_hiz_pass.wgsl): the inner loop runs the steps until one's ray point lies
+        // behind the front plane of its texel's triangle; the back-layer test of that
+        // step runs after it, then the step's exact test, and the steps go on. A CPU
+        // adapter executes every branch of a loop body for all its lanes, so the back
+        // plane's two fetches inside the loop were paid at every step. The same tests
+        // in the same order; with one layer the outer loop runs once.
         var k = 0u;
         loop {
-            var pending = false;
             var at = vec2i(0);
             var tri: PsTri;
+//!if LAYERS
+            var pending = false;
             var x = vec3f(0.0);
             var t_x = 0.0;
+//!endif
             for (; k < n_steps; k++) {
                 let f = (f32(k) + jitter) / f32(n_steps);
                 at = vec2i(floor(mix(s0, s1, f)));
                 if (!ps_in_bounds(at, size)) {
-                    k = n_steps;  // left the screen: nothing more is known along this direction
-                    break;
+                    break;  // left the screen: nothing more is known along this direction
                 }
                 tri = ps_load_triangle(at);
+//!if LAYERS
                 // Inside the texel's solid (lib_layers.wgsl)? Not on our own triangle: a
                 // ray that leaves its plane stays in front of it.
                 if (tri.id != 0u && tri.id != own_id) {
@@ -90,6 +92,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                         break;
                     }
                 }
+//!endif
                 if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
                     continue;  // empty texel, or the triangle just tested, or our own
                 }
@@ -97,45 +100,29 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
                 if (t > 0.0) {
                     occlusion += ps_hit_weight(t, r);
-                    break;  // pending stays false: the direction is done
-                }
-            }
-            if (!pending) {
-                break;
-            }
-            if (ps_inside_back(x, at)) {
-                occlusion += ps_hit_weight(t_x, r);  // inside the texel's solid
-                break;
-            }
-            k++;
-            if (tri.id != last_id) {  // not empty and not our own: checked above
-                last_id = tri.id;
-                let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
-                if (t > 0.0) {
-                    occlusion += ps_hit_weight(t, r);
                     break;
                 }
             }
-        }
-//!else
-        for (var k = 0u; k < n_steps; k++) {
-            let f = (f32(k) + jitter) / f32(n_steps);
-            let at = vec2i(floor(mix(s0, s1, f)));
-            if (!ps_in_bounds(at, size)) {
-                break;  // left the screen: nothing more is known along this direction
+//!if LAYERS
+            if (pending) {
+                if (ps_inside_back(x, at)) {
+                    occlusion += ps_hit_weight(t_x, r);  // inside the texel's solid
+                    break;
+                }
+                k++;
+                if (tri.id != last_id) {  // not empty and not our own: checked above
+                    last_id = tri.id;
+                    let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
+                    if (t > 0.0) {
+                        occlusion += ps_hit_weight(t, r);
+                        break;
+                    }
+                }
+                continue;
             }
-            let tri = ps_load_triangle(at);
-            if (tri.id == 0u || tri.id == last_id || tri.id == own_id) {
-                continue;  // empty texel, or the triangle just tested, or our own
-            }
-            last_id = tri.id;
-            let t = ps_intersect_triangle(o, w, tri.v0, tri.v1, tri.v2, r);
-            if (t > 0.0) {
-                occlusion += ps_hit_weight(t, r);
-                break;
-            }
-        }
 //!endif
+            break;  // off screen, a hit, or every step taken
+        }
     }
     let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
     textureStore(out_ao, px.out, vec4f(ao));

@@ -96,6 +96,8 @@ class GuiApp:
         self.frame = None
         self.frame_index = 0
         self.stats = Stats()
+        # the hierarchical march's cap cut many directions short (Renderer.cut_short_notice)
+        self.march_note: str | None = None
         self.heatmap = ErrorHeatmap()
         self.heatmap_dirty = False
         self.reference_rays = 64
@@ -371,6 +373,8 @@ class GuiApp:
         frame = self.renderer.render(settings=s, camera=cam, outputs=self.outputs())
         self.frame = frame
         self.stats.add_render(frame)
+        if "ao" in frame.passes:
+            self.march_note = self.renderer.cut_short_notice()
         if "ao" in frame.passes or "blur_y" in frame.passes:
             self.heatmap_dirty = True
 

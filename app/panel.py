@@ -294,6 +294,8 @@ class Inspector:
         for name, ms in st.last_passes.items():
             imgui.text(f"  {name:<10} {ms:8.2f} ms")
         imgui.text(f"  sum        {sum(st.last_passes.values()):8.2f} ms")
+        if app.march_note:
+            imgui.text_wrapped(f"note: {app.march_note}")
         imgui.text(
             f"GUI frame {st.frame_ms[-1] if st.frame_ms else 0:.1f} ms "
             f"(mean {np.mean(st.frame_ms) if st.frame_ms else 0:.1f}), "

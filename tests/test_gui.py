@@ -229,6 +229,17 @@ def test_thickness_slider_is_live_for_vbao_only(gui):
     gui.reset()
 
 
+def test_a_cap_that_cuts_many_directions_is_noted(gui):
+    gui.reset()
+    gui.app.apply({"march": "hierarchical", "steps": 1})
+    gui.draw()
+    assert "cap (1, --steps) cut" in gui.app.march_note
+    gui.app.apply({"steps": 0})  # auto: the default cap cuts (almost) none
+    gui.draw()
+    assert gui.app.march_note is None
+    gui.reset()
+
+
 def test_view_change_reruns_only_the_composite(gui):
     gui.reset()
     before = gui.draw()

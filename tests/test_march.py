@@ -248,7 +248,7 @@ def test_patch_edges_agree_on_both_sides_and_stop_at_silhouettes():
 
 
 # ------------------------------------------------------------- the cap, the settings
-def test_cap_cuts_are_counted_and_exported(tmp_path):
+def test_cap_cuts_are_counted_exported_and_reported(tmp_path, capsys):
     scene = load_scene()
     s = scene.render_settings().replace(width=64, height=48, samples=4, march="hierarchical")
     r = Renderer(scene, s)
@@ -260,12 +260,18 @@ def test_cap_cuts_are_counted_and_exported(tmp_path):
     assert short["directions"] == full["directions"] == full["pixels"] * 4
     assert short["cap"] == 1 and full["cap"] == 1024
     assert Renderer(scene, s.replace(march="linear")).march_stats() is None
+    # a render says so when the cap cut more than 1% of the directions
+    r.render(settings=s.replace(steps=1), outputs=("ao",))
+    assert "cap (1, --steps) cut" in r.cut_short_notice()
+    r.render(settings=s.replace(steps=1024), outputs=("ao",))
+    assert r.cut_short_notice() is None
 
     from wgpu_psrao.cli import main
 
     out = tmp_path / "x"
     args = ["render", "-o", str(tmp_path / "a.png"), "--width", "48", "--height", "36"]
     assert main([*args, "--march", "hierarchical", "--steps", "2", "--export", str(out)]) == 0
+    assert "note: the hierarchical march's iteration cap (2, --steps)" in capsys.readouterr().out
     meta = json.loads((out / "meta.json").read_text())
     assert meta["settings"]["march"] == "hierarchical" and meta["steps_used"] == 2
     assert meta["march"]["cap"] == 2 and meta["march"]["cut_short"] > 0

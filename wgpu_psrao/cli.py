@@ -232,6 +232,9 @@ def run(args: argparse.Namespace) -> int:
         write_directory(export_dir, files)
         print(f"exported {', '.join(files)} to {export_dir}")
     _print_timings(renderer, frame, settings, time.perf_counter() - t0)
+    notice = renderer.cut_short_notice()
+    if notice:
+        print(f"  note: {notice}")
     if len(steps) > 1:
         total = sum(f.frame_ms for f in steps)
         print(

@@ -737,6 +737,22 @@ class Renderer:
             "cap": self.settings.effective_steps,
         }
 
+    def cut_short_notice(self) -> str | None:
+        """One line for the user when the last hierarchical AO pass's iteration cap cut
+        more than CUT_SHORT_NOTICE of its directions short (they count as open, so the
+        AO is too bright there); None otherwise."""
+        stats = self.march_stats()
+        if not stats or not stats["directions"]:
+            return None
+        share = stats["cut_short"] / stats["directions"]
+        if share <= CUT_SHORT_NOTICE:
+            return None
+        return (
+            f"the hierarchical march's iteration cap ({stats['cap']}, --steps) cut "
+            f"{share:.1%} of its directions short; they count as open: raise --steps "
+            "(0: auto)"
+        )
+
     def surface(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """mask (H, W) bool, world position (H, W, 3) float32, unit normal (H, W, 3) float32."""
         pos = self.image_view(self.read_texture("position"))
@@ -747,6 +763,11 @@ class Renderer:
         normal = nrm[..., :3].copy()
         normal[~mask] = 0.0
         return mask, world.astype(np.float32), normal
+
+
+# the share of cut-short directions above which a render says so (Renderer.cut_short_notice):
+# at the auto cap the bench scenes cut at most a few in a thousand (docs/bench.md)
+CUT_SHORT_NOTICE = 0.01
 
 
 def texture_shape(name: str, plan: FramePlan) -> tuple[tuple[int, int], int]:

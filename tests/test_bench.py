@@ -188,6 +188,39 @@ def test_density_and_thin_checks():
     assert bench.report.thin_check(thin, 60.0)["psrao-h"]["method"] == "psrao-h+back/float"
 
 
+def test_layer_checks_follow_issue_11s_targets():
+    def row(scene, method, ms, mae):
+        return {
+            "scene": scene,
+            "method": method,
+            "sum_pass_ms": ms,
+            "mae": mae,
+            "samples": 4,
+            "steps": 4,
+        }
+
+    rows = [
+        row("default", "psrao+back/packed32", 10.0, 0.02),
+        row("default", "psrao-h+back/float", 30.0, 0.009),
+        row("default", "psrao/packed32", 5.0, 0.001),  # one layer: not in the check
+        row("default", "gtao", 8.0, 0.05),
+        row("default", "gtao", 20.0, 0.03),
+        row("thin", "psrao/packed32", 5.0, 0.010),
+        row("thin", "psrao+back/packed32", 9.0, 0.013),
+        row("open", "psrao+back/packed32", 10.0, 0.01),
+        row("open", "vbao", 12.0, 0.02),
+    ]
+    c = bench.report.layer_checks(rows, 10.0)
+    # 8 ms: no two-layer run yet; 20 ms: 0.02 > 0.5 x 0.03; 30 ms: 0.009 <= 0.015
+    d = c["default_half_gtao"]
+    assert [a["budget_ms"] for a in d["above"]] == [8.0, 20.0] and d["budgets"] == 4
+    t = c["thin_no_halo"]
+    assert t["configurations"] == 1 and not t["ok"]  # 0.003 worse: the halo is back
+    assert (t["worst"]["one_layer"], t["worst"]["two_layers"]) == (0.010, 0.013)
+    assert c["fronts"]["open"]["vbao"]["verdict"] == bench.report.EVERY_BUDGET
+    assert "gtao" not in c["fronts"]["open"] and "bunny" not in c["fronts"]
+
+
 def test_ssim_is_one_for_equal_images_and_lower_otherwise():
     rng = np.random.default_rng(0)
     a = rng.uniform(size=(20, 30))
@@ -375,7 +408,28 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert hidden[0]["back_ms"] == 0 and hidden[2]["back_ms"] > 0
     assert hidden[2]["gpu_memory_bytes"] > hidden[1]["gpu_memory_bytes"] > 0
     assert "## What the guard band and the back layer cost" in table
+    # issue 11's check on thin: two layers no worse than one by more than 0.002
+    halo = checks["layers"]["thin_no_halo"]
+    key = {(r["method"], r["samples"], r["steps"]): r["mae"] for r in runs}
+    diffs = [
+        r["mae"] - key[(r["method"].replace("+back/", "/"), r["samples"], r["steps"])]
+        for r in runs
+        if "+back/" in r["method"]
+    ]
+    assert halo["configurations"] == len(diffs) > 0
+    w = halo["worst"]
+    assert w["two_layers"] - w["one_layer"] == pytest.approx(max(diffs))
+    assert halo["ok"] == (max(diffs) <= 0.002)
+    assert "## Checks against the targets of issue 11" in table
     assert "bench [" in capsys.readouterr().err  # the progress bar
+
+    # --report-from rebuilds the same report from the run's files, measuring nothing
+    again = tmp_path / "again"
+    assert main(["bench", "--report-from", str(out), "--out", str(again)]) == 0
+    for name in ("table.md", "readme.md", "runs.csv", "triangles.csv", "density.csv"):
+        assert (again / name).read_text() == (out / name).read_text(), name
+    assert json.loads((again / "summary.json").read_text()) == summary
+    assert main(["bench", "--report-from", str(tmp_path / "none"), "--out", str(again)]) == 2
 
 
 @pytest.mark.gpu

@@ -48,6 +48,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-density-sweep", action="store_true", help="skip the tessellation-density sweep"
     )
+    parser.add_argument(
+        "--report-from",
+        metavar="DIR",
+        help="measure nothing: rebuild the table, the checks, the README section and the "
+        "plots from the files of a finished run in DIR (runs.csv, triangles.csv, "
+        "density.csv, summary.json), into --out",
+    )
 
 
 def _subset(raw: str | None, known: tuple[str, ...], flag: str) -> tuple[str, ...] | None:
@@ -83,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
     if args.budget_ms is not None and not args.budget_ms > 0:
         raise InputError("--budget-ms: must be > 0")
     out = check_output_dir(args.out, "--out")
+    if args.report_from is not None:
+        return rebuild_report(Path(args.report_from), out, args.budget_ms)
     return run_bench(grid, out, name, args.budget_ms)
 
 
@@ -97,7 +106,6 @@ def _png(plot, report: Report, out: Path, name: str) -> bytes:
 
 
 def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, stream=None) -> int:
-    from ..export import write_directory
     from ..gpu import get_context
     from ..progress import ProgressBar
 
@@ -139,6 +147,47 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
             run_density_sweep(grid, report, bar, done, total, log)
         run_cost_check(grid, report, bar, done, total, log)
 
+    # The report reads what the files hold (numbers to 6 digits), so a rebuild from
+    # them (--report-from) writes the same report.
+    report = rp.round_trip(report)
+    meta = {
+        "device": ctx.summary(),
+        "machine": {"cpus": _cpus(), "platform": platform.platform()},
+        "grid": name,
+        "seconds": time.perf_counter() - t_start,
+        "reference_rays": grid.reference_rays,
+    }
+    return write_report(report, out, meta, rp.cost_check(report.cost_rows), budget_ms, log)
+
+
+def rebuild_report(src: Path, out: Path, budget_ms=None, stream=None) -> int:
+    """``--report-from``: the report of the finished run in ``src``, rebuilt from its
+    files (what was measured is read back, nothing is measured again)."""
+    stream = stream or sys.stdout
+    try:
+        summary = json.loads((src / "summary.json").read_text())
+        report = Report(
+            rows=rp.read_csv(src / "runs.csv"),
+            triangle_rows=rp.read_csv(src / "triangles.csv", missing_ok=True),
+            density_rows=rp.density_rows(rp.read_csv(src / "density.csv", missing_ok=True)),
+            layer_rows=summary["checks"].get("hidden") or [],
+            notices=summary.get("notices", []),
+        )
+        meta = {k: summary[k] for k in ("device", "machine", "grid", "seconds")}
+        rays = report.rows[0]["reference_rays"] if report.rows else "?"
+        meta["reference_rays"] = rays
+        cost = summary["checks"].get("cost")
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise InputError(f"--report-from {src}: not the files of a bench run ({e})") from None
+    return write_report(report, out, meta, cost, budget_ms, lambda t: print(t, file=stream))
+
+
+def write_report(report: Report, out: Path, meta: dict, cost, budget_ms, log) -> int:
+    """Every output file of a run from its rows: the CSVs, the table and its checks,
+    summary.json, the README section and the plots, written atomically."""
+    from ..export import write_directory
+
+    name = meta["grid"]
     files: dict[str, bytes] = {}
     summary: dict = {"resolution": None, "budget_ms": budget_ms, "cells": {}}
     table = ""
@@ -153,18 +202,19 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
         "march": rp.march_checks(rp.scene_groups(report)),
         "density": rp.density_check(report.density_rows),
         "triangles": rp.triangle_check(report.triangle_rows),
-        "cost": rp.cost_check(report.cost_rows),
+        "cost": cost,
         "hidden": report.layer_rows,
     }
     if report.rows:
         big = [r for r in report.rows if (r["width"], r["height"]) == res]
         checks["thin"] = rp.thin_check(big, summary["budget_ms"])
+        checks["layers"] = rp.layer_checks(big, summary["budget_ms"])
     summary["checks"] = checks
-    summary["device"] = ctx.summary()
-    summary["machine"] = {"cpus": _cpus(), "platform": platform.platform()}
+    summary["device"] = meta["device"]
+    summary["machine"] = meta["machine"]
     summary["grid"] = name
     summary["notices"] = report.notices
-    summary["seconds"] = time.perf_counter() - t_start
+    summary["seconds"] = meta["seconds"]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if report.rows:
@@ -175,12 +225,13 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
     if report.density_rows:
         files["density.csv"] = rp.csv_bytes(report.density_rows, rp.DENSITY_FIELDS)
         files["error_vs_triangles.png"] = _png(rp.plot_density, report, out, "density.png")
-    machine = f"{ctx.describe()}, {_cpus()} CPUs"
+    device = meta["device"]
+    machine = f"{device['device']} via {device['backend_type']}, {meta['machine']['cpus']} CPUs"
     md = [
         "# psrao bench: accuracy versus time",
         "",
         f"Grid `{name}`, device {machine}, {summary['seconds']:.0f} s. "
-        f"Reference: Embree, {grid.reference_rays} rays per pixel.",
+        f"Reference: Embree, {meta['reference_rays']} rays per pixel.",
         "",
     ]
     if report.rows:

@@ -232,17 +232,17 @@ def headline(summary: dict) -> str:
 
 
 # ---------------------------------------------------------------------- target checks
-def front_check(ours: list[dict], peer: list[dict]) -> dict:
+def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict:
     """At every time budget t at which either side has a run: the best MAE of ``ours``
-    within t against the best of ``peer`` within t. Where the peer has a run within t
-    and ours has none, ours is not at or below."""
+    within t against ``factor`` x the best of ``peer`` within t. Where the peer has a run
+    within t and ours has none, ours is not at or below."""
     budgets = sorted({r["sum_pass_ms"] for r in ours + peer})
     above = []
     for t in budgets:
         o, p = best_within(ours, t), best_within(peer, t)
         if p is None:
             continue
-        if o is None or o["mae"] > p["mae"]:
+        if o is None or o["mae"] > factor * p["mae"]:
             above.append({"budget_ms": t, "ours": o["mae"] if o else None, "peer": p["mae"]})
     if not above:
         verdict = EVERY_BUDGET
@@ -347,6 +347,53 @@ def thin_check(rows: list[dict], budget: float) -> dict | None:
         "at_most_half": ok,
         "ray_tracer": {"mae": tracer["mae"], "config": describe(tracer)} if tracer else None,
     }
+
+
+def layer_checks(rows: list[dict], budget: float) -> dict:
+    """Issue 11's targets, from the rows at the table's resolution: psrao with two
+    layers (both marches, every storage) at most 0.5x GTAO's MAE at equal time on the
+    default scene (front_check with factor 0.5); on ``thin`` no two-layer
+    configuration more than 0.002 worse than the same one with one layer (no halo
+    comes back); on ``open`` and the bunny at or below GTAO's and vbao's fronts."""
+    out: dict = {}
+    by_scene: dict[str, list[dict]] = {}
+    for r in rows:
+        by_scene.setdefault(r["scene"], []).append(r)
+
+    def two(sel):
+        return family(sel, LINEAR_BACK) + family(sel, HIER_BACK)
+
+    sel = by_scene.get("default", [])
+    gtao = [r for r in sel if r["method"] == "gtao"]
+    if two(sel) and gtao:
+        out["default_half_gtao"] = front_check(two(sel), gtao, 0.5)
+    # thin: each two-layer configuration against the same one with one layer
+    sel = by_scene.get("thin", [])
+    single = {(r["method"], describe(r)): r for r in sel}
+    pairs = []
+    for r in two(sel):
+        one = single.get((r["method"].replace(BACK_SUFFIX + "/", "/"), describe(r)))
+        if one:
+            pairs.append((r["mae"] - one["mae"], r, one))
+    if pairs:
+        worst, r, one = max(pairs, key=lambda p: p[0])
+        out["thin_no_halo"] = {
+            "configurations": len(pairs),
+            "worst": {
+                "method": r["method"],
+                "config": describe(r),
+                "one_layer": one["mae"],
+                "two_layers": r["mae"],
+            },
+            "ok": worst <= 0.002,
+        }
+    for scene in ("open", "bunny"):
+        sel = by_scene.get(scene, [])
+        for peer in ("gtao", "vbao"):
+            pr = [r for r in sel if r["method"] == peer]
+            if two(sel) and pr:
+                out.setdefault("fronts", {}).setdefault(scene, {})[peer] = front_check(two(sel), pr)
+    return out
 
 
 def triangle_check(rows: list[dict]) -> dict:
@@ -475,7 +522,40 @@ def checks_markdown(checks: dict) -> list[str]:
     for m, by_count in tri.items():
         ratios = ", ".join(f"{n:,}: {x:.2f}" for n, x in sorted(by_count.items()))
         lines += [f"Triangle sweep, AO time of {m} over the linear march's: {ratios}.", ""]
-    return [*lines, *hidden_markdown(checks.get("hidden") or [])]
+    return [
+        *lines,
+        *layers_markdown(checks.get("layers") or {}),
+        *hidden_markdown(checks.get("hidden") or []),
+    ]
+
+
+def layers_markdown(c: dict) -> list[str]:
+    """The section of issue 11's accuracy targets (layer_checks)."""
+    if not c:
+        return []
+    lines = [
+        "## Checks against the targets of issue 11",
+        "",
+        "psrao with two layers: both marches, every storage.",
+        "",
+    ]
+    if "default_half_gtao" in c:
+        v = c["default_half_gtao"]["verdict"]
+        lines += [f"default, at most 0.5x GTAO's MAE at equal time: {v}.", ""]
+    if "thin_no_halo" in c:
+        t, w = c["thin_no_halo"], c["thin_no_halo"]["worst"]
+        lines += [
+            f"thin, each of {t['configurations']} two-layer configurations against the same "
+            f"with one layer: at worst {w['method']} {w['config']}, {w['two_layers']:.4f} "
+            f"against {w['one_layer']:.4f}: {'at most' if t['ok'] else 'more than'} 0.002 "
+            "worse.",
+            "",
+        ]
+    for scene, peers in c.get("fronts", {}).items():
+        for peer, f in peers.items():
+            lines.append(f"{scene}, against {_peer(peer)}'s front: {f['verdict']}.")
+        lines.append("")
+    return lines
 
 
 # ---------------------------------------------------------------------- README section
@@ -852,6 +932,48 @@ def plot_density(report, path: Path) -> None:
 
 
 # ---------------------------------------------------------------------- files
+def _parse(v: str):
+    """A CSV cell back as csv_bytes wrote it: an int, a float, or the text ('' stays '')."""
+    for kind in (int, float):
+        try:
+            return kind(v)
+        except ValueError:
+            pass
+    return v
+
+
+def parse_csv(text: str) -> list[dict]:
+    return [{k: _parse(v) for k, v in r.items()} for r in csv.DictReader(io.StringIO(text))]
+
+
+def read_csv(path, missing_ok: bool = False) -> list[dict]:
+    """The rows of a run's CSV file ([] for a sweep the run skipped, when missing_ok)."""
+    path = Path(path)
+    if missing_ok and not path.exists():
+        return []
+    return parse_csv(path.read_text())
+
+
+def density_rows(rows: list[dict]) -> list[dict]:
+    """density.csv's rows as the checks read them: its "ms" is the sum of the passes."""
+    return [{**r, "sum_pass_ms": r["ms"]} for r in rows]
+
+
+def round_trip(report):
+    """``report`` with its rows as the CSV files hold them (numbers to 6 digits)."""
+    from dataclasses import replace
+
+    def again(rows, fields):
+        return parse_csv(csv_bytes(rows, fields).decode())
+
+    return replace(
+        report,
+        rows=again(report.rows, CSV_FIELDS),
+        triangle_rows=again(report.triangle_rows, TRIANGLE_FIELDS),
+        density_rows=density_rows(again(report.density_rows, DENSITY_FIELDS)),
+    )
+
+
 def csv_bytes(rows: list[dict], fields: list[str]) -> bytes:
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore", lineterminator="\n")

@@ -430,6 +430,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert (again / name).read_text() == (out / name).read_text(), name
     assert json.loads((again / "summary.json").read_text()) == summary
     assert main(["bench", "--report-from", str(tmp_path / "none"), "--out", str(again)]) == 2
+    assert main(["bench", "--report-from", str(out), "--scenes", "thin", "--out", str(again)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and err[-1].startswith("psrao: error: --scenes: --report-from")
 
 
 @pytest.mark.gpu

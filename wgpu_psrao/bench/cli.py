@@ -69,9 +69,25 @@ def _subset(raw: str | None, known: tuple[str, ...], flag: str) -> tuple[str, ..
     return items
 
 
+# the flags that choose what a run measures: meaningless with --report-from
+MEASURE_FLAGS = {
+    "quick": "--quick",
+    "grid": "--grid",
+    "scenes": "--scenes",
+    "methods": "--methods",
+    "marches": "--marches",
+    "no_triangle_sweep": "--no-triangle-sweep",
+    "no_density_sweep": "--no-density-sweep",
+}
+
+
 def run(args: argparse.Namespace) -> int:
     from ..export import check_output_dir
 
+    if args.report_from is not None:
+        given = [flag for key, flag in MEASURE_FLAGS.items() if getattr(args, key)]
+        if given:
+            raise InputError(f"{given[0]}: --report-from measures nothing; drop {given[0]}")
     name = args.grid or ("quick" if args.quick else "full")
     grid = GRIDS[name]
     scenes = _subset(args.scenes, SCENES, "--scenes")

@@ -407,6 +407,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert hidden[0]["guard_band"] == 0 and hidden[1]["guard_band"] > 0
     assert hidden[0]["back_ms"] == 0 and hidden[2]["back_ms"] > 0
     assert hidden[2]["gpu_memory_bytes"] > hidden[1]["gpu_memory_bytes"] > 0
+    for h in hidden:  # the median of the rounds, inside their range
+        lo, hi = h["ao_range_ms"]
+        assert h["rounds"] == bench.runner.HIDDEN_ROUNDS and lo <= h["ao_ms"] <= hi
     assert "## What the guard band and the back layer cost" in table
     # issue 11's check on thin: two layers no worse than one by more than 0.002
     halo = checks["layers"]["thin_no_halo"]

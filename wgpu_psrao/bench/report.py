@@ -435,17 +435,29 @@ def hidden_markdown(rows: list[dict]) -> list[str]:
     lines = [
         "## What the guard band and the back layer cost",
         "",
-        "psrao, linear march, packed32, per scene at the table's resolution "
-        "(median of the timed frames; guard band in texels per side).",
+        "psrao, linear march, packed32, per scene at the table's resolution; guard band "
+        "in texels per side. "
+        + (
+            f"The three variants are measured in turn, {rows[0]['rounds']} times: each time "
+            "is the median of the rounds' medians of frames, [min .. max] over the rounds."
+            if "rounds" in rows[0]
+            else "Each time is the median of the timed frames (one round)."
+        ),
         "",
         "| scene | variant | guard band | triangle ms | back + back_surface ms | AO ms "
         "| sum of passes ms | GPU memory MiB |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
+
+    def ms(r, key):
+        lo_hi = r.get(key.replace("_ms", "_range_ms"))
+        spread = f" [{lo_hi[0]:.1f} .. {lo_hi[1]:.1f}]" if lo_hi and r[key] else ""
+        return f"{r[key]:.1f}{spread}"
+
     for r in rows:
         lines.append(
-            f"| {r['scene']} | {r['variant']} | {r['guard_band']} | {r['triangle_ms']:.1f} | "
-            f"{r['back_ms']:.1f} | {r['ao_ms']:.1f} | {r['sum_pass_ms']:.1f} | "
+            f"| {r['scene']} | {r['variant']} | {r['guard_band']} | {ms(r, 'triangle_ms')} | "
+            f"{ms(r, 'back_ms')} | {ms(r, 'ao_ms')} | {ms(r, 'sum_pass_ms')} | "
             f"{r['gpu_memory_bytes'] / 2**20:.2f} |"
         )
     return [*lines, ""]

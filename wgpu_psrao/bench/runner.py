@@ -190,12 +190,18 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
 HIDDEN_VARIANTS = (("one layer, no guard band", 1, 0), ("one layer", 1, -1), ("two layers", 2, -1))
 
 
+# rounds of the hidden-geometry costs: the variants measured in turn, so a change of the
+# machine's speed during the measurement falls on all of them alike
+HIDDEN_ROUNDS = 3
+
+
 def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int) -> list[dict]:
     """psrao (linear, packed32, the cost check's directions x steps) with and without the
-    guard band and the back layer: per-pass times and GPU memory (issue 11)."""
-    out = []
-    for label, layers, guard in HIDDEN_VARIANTS:
-        s = base.replace(
+    guard band and the back layer: per-pass times and GPU memory (issue 11). The
+    variants are measured in turn, HIDDEN_ROUNDS times; each time is the median over
+    the rounds of the rounds' medians of frames, with the rounds' min and max."""
+    settings = [
+        base.replace(
             width=w,
             height=h,
             method="psrao",
@@ -207,20 +213,32 @@ def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int
             layers=layers,
             guard_band=guard,
         )
-        t = timed_frames(renderer, s, grid.frames, outputs=("ao",))
-        p = t["passes"]
-        out.append(
-            {
-                "scene": scene,
-                "variant": label,
-                "guard_band": renderer.guard_band(s),
+        for _, layers, guard in HIDDEN_VARIANTS
+    ]
+    times: list[dict[str, list[float]]] = [{} for _ in HIDDEN_VARIANTS]
+    memory = [0] * len(HIDDEN_VARIANTS)
+    for _ in range(HIDDEN_ROUNDS):
+        for k, s in enumerate(settings):
+            t = timed_frames(renderer, s, grid.frames, outputs=("ao",))
+            p = t["passes"]
+            got = {
                 "triangle_ms": p.get("triangle", 0.0),
                 "back_ms": p.get("back", 0.0) + p.get("back_surface", 0.0),
                 "ao_ms": p.get("ao", 0.0),
                 "sum_pass_ms": t["sum_pass_ms"],
-                "gpu_memory_bytes": renderer.res.total_bytes(),
             }
-        )
+            for key, ms in got.items():
+                times[k].setdefault(key, []).append(ms)
+            memory[k] = renderer.res.total_bytes()
+    out = []
+    for k, (label, _, _) in enumerate(HIDDEN_VARIANTS):
+        row = {"scene": scene, "variant": label, "guard_band": renderer.guard_band(settings[k])}
+        for key, values in times[k].items():
+            row[key] = statistics.median(values)
+            row[key.replace("_ms", "_range_ms")] = [min(values), max(values)]
+        row["gpu_memory_bytes"] = memory[k]
+        row["rounds"] = HIDDEN_ROUNDS
+        out.append(row)
     return out
 
 

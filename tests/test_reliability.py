@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from wgpu_psrao import Camera, DeviceError, InputError, Renderer, Scene, Settings, load_scene
@@ -140,6 +140,9 @@ _keys = st.sampled_from(["camera", "mesh", "effects", "light", "settings", "eye"
         max_size=3,
     ),
 )
+# found by hypothesis: a coordinate that underflows when squared (numpy raised under
+# the tests' strict floating-point errors)
+@example(raw={}, camera={"eye": [0.0, 1.0, 1.6238887746914604e-295]}, meshes=[])
 def test_scene_parser_accepts_or_names_the_problem(tmp_path_factory, raw, camera, meshes):
     data = dict(raw)
     if camera or "camera" not in data:

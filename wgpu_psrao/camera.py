@@ -54,16 +54,20 @@ class Camera:
             raise culprit(f"{where}.fov_y", f"must be a number in (0, 180) degrees (got {fov!r})")
         eye, target, up = (np.array(vals[k]) for k in ("eye", "target", "up"))
         # Norms of scaled vectors: squaring 1e155 overflows float64 (hypothesis found it).
-        scale = max(np.abs(eye).max(), np.abs(target).max(), 1e-300)
-        fwd = target / scale - eye / scale
-        if np.linalg.norm(fwd) <= 1e-12:
-            raise culprit(f"{where}.target", "must differ from camera.eye")
-        up_scale = np.abs(up).max()
-        if up_scale == 0.0:
-            raise culprit(f"{where}.up", "must not be the zero vector")
-        fwd_n = fwd / np.linalg.norm(fwd)
-        up_n = (up / up_scale) / np.linalg.norm(up / up_scale)
-        if np.linalg.norm(np.cross(fwd_n, up_n)) < 1e-6:
+        # A component of 1e-295 next to 1 underflows when squared, harmlessly (so did
+        # that one).
+        with np.errstate(under="ignore"):
+            scale = max(np.abs(eye).max(), np.abs(target).max(), 1e-300)
+            fwd = target / scale - eye / scale
+            if np.linalg.norm(fwd) <= 1e-12:
+                raise culprit(f"{where}.target", "must differ from camera.eye")
+            up_scale = np.abs(up).max()
+            if up_scale == 0.0:
+                raise culprit(f"{where}.up", "must not be the zero vector")
+            fwd_n = fwd / np.linalg.norm(fwd)
+            up_n = (up / up_scale) / np.linalg.norm(up / up_scale)
+            parallel = np.linalg.norm(np.cross(fwd_n, up_n)) < 1e-6
+        if parallel:
             raise culprit(
                 f"{where}.up", "must not be parallel to the view direction (target - eye)"
             )
@@ -75,11 +79,12 @@ class Camera:
         eye, target, up = (
             np.asarray(v, dtype=np.float64) for v in (self.eye, self.target, self.up)
         )
-        f = target - eye
-        f /= np.linalg.norm(f)
-        r = np.cross(f, up)
-        r /= np.linalg.norm(r)
-        u = np.cross(r, f)
+        with np.errstate(under="ignore"):  # tiny components square to 0: harmless
+            f = target - eye
+            f /= np.linalg.norm(f)
+            r = np.cross(f, up)
+            r /= np.linalg.norm(r)
+            u = np.cross(r, f)
         return r, u, f
 
     def view_rotation(self) -> np.ndarray:

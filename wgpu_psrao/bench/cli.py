@@ -185,7 +185,7 @@ def rebuild_report(src: Path, out: Path, budget_ms=None, stream=None) -> int:
         report = Report(
             rows=rp.read_csv(src / "runs.csv"),
             triangle_rows=rp.read_csv(src / "triangles.csv", missing_ok=True),
-            density_rows=rp.density_rows(rp.read_csv(src / "density.csv", missing_ok=True)),
+            density_rows=rp.density_from_csv(rp.read_csv(src / "density.csv", missing_ok=True)),
             layer_rows=summary["checks"].get("hidden") or [],
             notices=summary.get("notices", []),
         )

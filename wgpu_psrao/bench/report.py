@@ -364,9 +364,9 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
         return family(sel, LINEAR_BACK) + family(sel, HIER_BACK)
 
     sel = by_scene.get("default", [])
-    gtao = [r for r in sel if r["method"] == "gtao"]
-    if two(sel) and gtao:
-        out["default_half_gtao"] = front_check(two(sel), gtao, 0.5)
+    ours, gtao = two(sel), [r for r in sel if r["method"] == "gtao"]
+    if ours and gtao:
+        out["default_half_gtao"] = front_check(ours, gtao, 0.5)
     # thin: each two-layer configuration against the same one with one layer
     sel = by_scene.get("thin", [])
     single = {(r["method"], describe(r)): r for r in sel}
@@ -389,10 +389,11 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
         }
     for scene in ("open", "bunny"):
         sel = by_scene.get(scene, [])
+        ours = two(sel)
         for peer in ("gtao", "vbao"):
             pr = [r for r in sel if r["method"] == peer]
-            if two(sel) and pr:
-                out.setdefault("fronts", {}).setdefault(scene, {})[peer] = front_check(two(sel), pr)
+            if ours and pr:
+                out.setdefault("fronts", {}).setdefault(scene, {})[peer] = front_check(ours, pr)
     return out
 
 
@@ -966,7 +967,7 @@ def read_csv(path, missing_ok: bool = False) -> list[dict]:
     return parse_csv(path.read_text())
 
 
-def density_rows(rows: list[dict]) -> list[dict]:
+def density_from_csv(rows: list[dict]) -> list[dict]:
     """density.csv's rows as the checks read them: its "ms" is the sum of the passes."""
     return [{**r, "sum_pass_ms": r["ms"]} for r in rows]
 
@@ -982,7 +983,7 @@ def round_trip(report):
         report,
         rows=again(report.rows, CSV_FIELDS),
         triangle_rows=again(report.triangle_rows, TRIANGLE_FIELDS),
-        density_rows=density_rows(again(report.density_rows, DENSITY_FIELDS)),
+        density_rows=density_from_csv(again(report.density_rows, DENSITY_FIELDS)),
     )
 
 

@@ -61,7 +61,9 @@ FULL = Grid(
     scenes=SCENES,
     resolutions=((96, 72), (192, 144)),
     methods=ALL_METHODS,
-    samples=(1, 4, 16, 64),
+    # a power-of-two ladder: with (1, 4, 16, 64) a Pareto front jumped 4x in cost between
+    # its points, and the checks at equal time judged the gaps, not the methods (docs/bench.md)
+    samples=(1, 2, 4, 8, 16, 32, 64),
     steps=(1, 4, 16, 32),
     storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
     triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),

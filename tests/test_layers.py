@@ -172,9 +172,15 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
     scene = load_scene()
     s = scene.render_settings().replace(width=40, height=30, samples=2, storage="packed")
     r = Renderer(scene, s)
+    layer = {"back_tri_packed", "back_position", "back_normal"}
+    # 7,696 triangles on 1,850 render pixels: the auto back pass is the compute one
     f = r.render(settings=s.replace(layers=2), outputs=("ao",))
     assert f.passes[:4] == ["triangle", "surface", "back", "back_surface"]
-    assert {"back_depth", "back_tri_packed", "back_position", "back_normal"} <= set(r.res.items)
+    assert layer | {"back_depth_bits", "back_winner", "back_big"} <= set(r.res.items)
+    assert "back_depth" not in r.res
+    r.render(settings=s.replace(layers=2, back_pass="raster"), outputs=("ao",))
+    assert layer | {"back_depth"} <= set(r.res.items)
+    assert not {"back_depth_bits", "back_winner", "back_big"} & set(r.res.items)
     f = r.render(settings=s.replace(layers=2, method="gtao"), outputs=("ao",))
     assert "back" not in f.passes and "back_tri_packed" not in r.res
     r.render(settings=s.replace(layers=2, view="back_depth"), outputs=("image",))
@@ -184,3 +190,113 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
 
     with pytest.raises(InputError, match="view 'back_depth'"):
         r.render(settings=s.replace(view="back_depth"), outputs=("image",))
+
+
+# ------------------------------------------------------ the compute back pass
+def back_layers(scene, s):
+    """Per back pass (raster, compute): its stored textures by name, the triangle ids
+    (0: none) and the AO."""
+    from wgpu_psrao.frame import BACK
+    from wgpu_psrao.passes.triangle import TARGETS
+
+    r = Renderer(scene, s)
+    out = []
+    for bp in ("raster", "compute"):
+        f = r.render(settings=s.replace(back_pass=bp), outputs=("ao",))
+        assert "back" in f.passes
+        assert ("back_depth" in r.res) == (bp == "raster")  # compute: no depth attachment
+        tex = {n: r.read_texture(BACK + n) for n, _ in TARGETS[s.storage]}
+        ids = tex["tri_packed"][..., 3] if s.storage == "packed" else tex["tri_id"]
+        out.append((tex, ids.astype(np.int64), r.ao()))
+    return out
+
+
+@pytest.mark.parametrize("storage", ["packed", "float", "triangle-id"])
+@pytest.mark.parametrize("scene_name", ["default", "ball"])
+def test_compute_back_pass_finds_the_raster_back_layer(storage, scene_name):
+    # the same pixels covered, the same triangle at nearly every one (the others: a
+    # pixel centre on an edge two candidates share), there word for word the same storage
+    scene = ball_on_floor() if scene_name == "ball" else load_scene()
+    s = Settings(width=80, height=60, samples=4, storage=storage, layers=2)
+    (tex_r, id_r, ao_r), (tex_c, id_c, ao_c) = back_layers(scene, s)
+    covered = id_r > 0
+    assert covered.sum() > 300
+    assert np.array_equal(covered, id_c > 0)
+    same = id_r == id_c
+    assert same[covered].mean() >= 0.99
+    for name in tex_r:
+        assert np.array_equal(tex_r[name][same], tex_c[name][same]), name
+    assert np.abs(ao_r - ao_c).mean() < 1e-3
+
+
+def test_compute_back_pass_clips_at_the_near_plane():
+    # a beam running past the camera: its far faces reach behind the eye, so the compute
+    # pass clips them at the near plane (one or two triangles each), as the raster does
+    beam = trimesh.creation.box(extents=(0.5, 0.5, 12.0))
+    floor = trimesh.Trimesh(
+        [[-6, -1, -9], [6, -1, -9], [6, -1, 9], [-6, -1, 9]], [[0, 2, 1], [0, 3, 2]]
+    )
+    meshes = [
+        Mesh("floor", np.asarray(floor.vertices, float), np.asarray(floor.faces, np.uint32)),
+        Mesh("beam", np.add(beam.vertices, (0.7, -0.6, 0.0)), np.asarray(beam.faces, np.uint32)),
+    ]
+    cam = Camera((0.0, 0.0, 0.0), (0.0, -0.3, -1.0), (0.0, 1.0, 0.0), 60.0).validate()
+    scene = Scene(cam, meshes, source="<beam past the eye>")
+    s = Settings(width=80, height=60, samples=4, storage="triangle-id", layers=2, guard_band=0)
+    r = Renderer(scene, s)
+    near, _ = r.clip_planes()
+    v = meshes[1].positions @ np.asarray(cam.basis()[2])  # along the view axis
+    assert v.min() < near < v.max()  # the beam does cross the near plane
+    (_, id_r, ao_r), (_, id_c, ao_c) = back_layers(scene, s)
+    covered = id_r > 0
+    assert covered.sum() > 200
+    assert (covered != (id_c > 0)).sum() <= 0.01 * covered.sum()
+    assert (id_r == id_c)[covered].mean() >= 0.99
+    assert np.abs(ao_r - ao_c).mean() < 1e-3
+
+
+def test_compute_back_pass_dispatches_rows_past_the_group_limit(monkeypatch):
+    # more than MAX_GROUPS workgroups of triangles take rows: the same layer
+    import wgpu_psrao.passes.triangle as tri
+
+    scene = ball_on_floor()
+    s = Settings(width=64, height=48, samples=2, storage="packed", layers=2, back_pass="compute")
+    r = Renderer(scene, s)
+    r.render(outputs=("ao",))
+    one_row = r.read_texture("back_tri_packed")
+    assert (r.triangle_count + 63) // 64 > 3
+    monkeypatch.setattr(tri, "MAX_GROUPS", 3)
+    r.invalidate()
+    r.render(outputs=("ao",))
+    assert np.array_equal(r.read_texture("back_tri_packed"), one_row)
+    assert (one_row[..., 3] > 0).sum() > 200
+
+
+def test_compute_back_pass_of_open_meshes_is_empty():
+    import test_march
+
+    scene = test_march.bowl(3)  # no solid anywhere
+    s = Settings(width=64, height=48, samples=8, radius=1.5, storage="packed")
+    r = Renderer(scene, s)
+    r.render(settings=s, outputs=("ao",))
+    one = r.ao()
+    r.render(settings=s.replace(layers=2, back_pass="compute"), outputs=("ao",))
+    assert np.array_equal(r.ao(), one)
+    assert np.all(r.read_texture("back_tri_packed") == 0)
+    assert np.all(r.read_texture("back_position")[..., 3] == 0.0)
+
+
+def test_auto_back_pass_is_compute_from_one_triangle_per_render_pixel():
+    from wgpu_psrao.frame import back_pass_for
+
+    s = Settings(width=100, height=50, guard_band=5)  # 110 x 60 render pixels
+    assert back_pass_for(s, 6600) == "compute"
+    assert back_pass_for(s, 6599) == "raster"
+    assert back_pass_for(s, 6599, guard=0) == "compute"  # an auto band resolved to 0
+    assert back_pass_for(s.replace(back_pass="compute"), 1) == "compute"
+    assert back_pass_for(s.replace(back_pass="raster"), 10**6) == "raster"
+    # the renderer resolves it with the scene's triangle count
+    scene = ball_on_floor()
+    r = Renderer(scene, Settings(width=16, height=12, layers=2, guard_band=0))
+    assert r.triangle_count >= 16 * 12 and r.plan(outputs=("ao",)).back_pass == "compute"
+    assert r.plan(r.settings.replace(width=160, height=120), ("ao",)).back_pass == "raster"

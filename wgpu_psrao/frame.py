@@ -28,6 +28,10 @@ BACK = "back_"
 # textures with a mip chain (the depth pyramid: one level per mip, passes/hiz.py)
 MIPMAPPED = {"hiz"}
 
+# buffers a pass creates for its frame (passes/triangle.py BackComputePass); the
+# renderer releases them when a plan does not hold that pass
+FRAME_BUFFERS = ("back_depth_bits", "back_winner", "back_big")
+
 # texture resource -> its format
 TEXTURES = {
     "depth": "depth32float",
@@ -74,6 +78,7 @@ class FramePlan:
     march: str = "linear"  # psrao's march (settings.MARCHES)
     layers: int = 1  # psrao's scene layers (2: the back layer)
     guard: int = 0  # guard band: extra texels on every side of the first passes
+    back_pass: str = "raster"  # how the back layer is found: "raster" or "compute"
 
     @property
     def render_size(self) -> tuple[int, int]:
@@ -118,6 +123,10 @@ class FramePlan:
             names.append("composite")
         return names
 
+    def buffers(self) -> list[str]:
+        """The FRAME_BUFFERS this plan's passes use: the compute back pass's atomics."""
+        return list(FRAME_BUFFERS) if self.back and self.back_pass == "compute" else []
+
     def textures(self) -> list[str]:
         from .passes.triangle import targets
 
@@ -125,7 +134,10 @@ class FramePlan:
         if self.back:
             from .passes.triangle import TARGETS
 
-            names += ["back_depth", *(BACK + n for n, _ in TARGETS[self.storage])]
+            # the raster back pass's depth attachment; the compute one keeps its
+            # per-pixel atomics in buffers of its own (passes/triangle.py)
+            names += ["back_depth"] if self.back_pass == "raster" else []
+            names += [BACK + n for n, _ in TARGETS[self.storage]]
             names += ["back_position", "back_normal"]
         if self.hiz:
             names += ["hiz", "hiz_patch"]
@@ -167,9 +179,11 @@ def make_plan(
     outputs: tuple[str, ...],
     primitive_index: bool,
     guard: int | None = None,
+    triangles: int = 0,
 ) -> FramePlan:
     """The plan of a frame; ``guard`` is the guard band in texels once resolved (an
-    auto band depends on the camera: Renderer.guard_band), else the setting's."""
+    auto band depends on the camera: Renderer.guard_band), else the setting's;
+    ``triangles`` the scene's count, for the auto back pass (back_pass_for)."""
     for o in outputs:
         if o not in OUTPUTS:
             raise culprit("outputs", f"unknown output {o!r} (known: {', '.join(OUTPUTS)})")
@@ -217,7 +231,22 @@ def make_plan(
         method=settings.method,
         march=settings.march,
         layers=settings.layers,
+        back_pass=back_pass_for(settings, triangles, guard),
         guard=max(settings.guard_band, 0) if guard is None else guard,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
     )
+
+
+def back_pass_for(settings: Settings, triangles: int, guard: int | None = None) -> str:
+    """The back pass of ``settings.back_pass``; "auto": the compute pass where the
+    scene has at least one triangle per render pixel. The raster pass pays every
+    triangle's setup, the compute one a little per triangle and the rest per pixel
+    centre covered (docs/march.md: the bunny's 69,698 triangles at 192x144, about
+    two per pixel, 16.2 -> 9.1 ms; the default scene's 7,696, 0.2 per pixel,
+    3.5 -> 4.1 ms)."""
+    if settings.back_pass != "auto":
+        return settings.back_pass
+    g = max(settings.guard_band, 0) if guard is None else guard
+    pixels = (settings.width + 2 * g) * (settings.height + 2 * g)
+    return "compute" if triangles >= pixels else "raster"

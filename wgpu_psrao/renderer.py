@@ -24,7 +24,16 @@ import numpy as np
 
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
-from .frame import MIPMAPPED, OUTPUTS, TEXTURES, FramePlan, make_plan, on_render_grid, pass_writes
+from .frame import (
+    FRAME_BUFFERS,
+    MIPMAPPED,
+    OUTPUTS,
+    TEXTURES,
+    FramePlan,
+    make_plan,
+    on_render_grid,
+    pass_writes,
+)
 from .gpu import (
     FORMAT_BYTES,
     GpuContext,
@@ -36,6 +45,7 @@ from .gpu import (
 from .passes import (
     AO_PASSES,
     AccumulatePass,
+    BackComputePass,
     BackSurfacePass,
     BackTrianglePass,
     BlurPass,
@@ -128,6 +138,11 @@ class Renderer:
             )
         }
         self.ao_passes: dict[str, Pass] = {name: cls() for name, cls in AO_PASSES.items()}
+        # the back layer's pass by settings.back_pass (both named "back")
+        self.back_passes: dict[str, Pass] = {
+            "raster": self.passes["back"],
+            "compute": BackComputePass(),
+        }
         self._modules: dict[tuple, object] = {}
         self._layouts: dict[tuple, object] = {}
         self._pipelines: dict[tuple, object] = {}
@@ -374,7 +389,12 @@ class Renderer:
             self._bind_groups.clear()
             self._signatures.clear()
         wanted = plan.textures()
-        # Hold exactly what this plan needs: a texture of an earlier plan goes.
+        # Hold exactly what this plan needs: a texture of an earlier plan goes, and so
+        # does a frame buffer (a pass creates those it needs in its prepare()).
+        held = plan.buffers()
+        for name in [n for n in self.res.items if n in FRAME_BUFFERS and n not in held]:
+            self.res.release(name)
+            self._bind_groups.clear()
         for name in [n for n in self.res.items if n in TEXTURES and n not in wanted]:
             self.res.release(name)
             self._bind_groups.clear()
@@ -406,7 +426,12 @@ class Renderer:
     ) -> FramePlan:
         s = settings or self.settings
         plan = make_plan(
-            s, self.scene.effects, outputs, self.ctx.has_primitive_index, self.guard_band(s)
+            s,
+            self.scene.effects,
+            outputs,
+            self.ctx.has_primitive_index,
+            self.guard_band(s),
+            self.triangle_count,
         )
         if plan not in self._checked_plans:
             check_plan(self, plan)
@@ -533,7 +558,11 @@ class Renderer:
 
     def pass_for(self, name: str, plan: FramePlan) -> Pass:
         """The pass object for a plan's pass name (the AO pass depends on the method)."""
-        return self.ao_passes[plan.method] if name == "ao" else self.passes[name]
+        if name == "ao":
+            return self.ao_passes[plan.method]
+        if name == "back":
+            return self.back_passes[plan.back_pass]
+        return self.passes[name]
 
     def _wait_idle(self) -> None:
         # wgpu-py 0.32's on_submitted_work_done_sync fails (a cffi callback

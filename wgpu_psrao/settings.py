@@ -34,6 +34,7 @@ VIEWS = (
 )
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
+BACK_PASSES = ("auto", "raster", "compute")
 NOISES = ("white", "interleaved")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
@@ -135,6 +136,18 @@ class Settings:
         help="psrao's scene layers: 1 = the front surface (the thesis); 2 adds the nearest "
         "back face behind it where both belong to one closed mesh, so each texel holds the "
         "solid between them and a ray that enters it is occluded (docs/march.md)",
+    )
+    back_pass: str = setting(
+        "auto",
+        choices=BACK_PASSES,
+        stage="triangle",
+        shader=True,
+        help="--layers 2: how the back layer is found: raster (a second draw of the scene: "
+        "it pays every triangle's setup, on the bunny as much as the first draw), compute "
+        "(one invocation per triangle tests the pixel centres it covers, atomics keep the "
+        "nearest: a triangle that covers none costs little, a large one costs per pixel) "
+        "or auto: compute where the scene has at least one triangle per render pixel; "
+        "the same layer but for ties at pixel centres on shared edges (docs/march.md)",
     )
     radius: float = setting(
         0.5, lo=1e-12, hi=1e12, units="world units", stage="ao", help="ambient occlusion radius"

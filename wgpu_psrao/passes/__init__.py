@@ -29,7 +29,7 @@ from .occlusion import AoPass
 from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass, VbaoPass
 from .rtao import RtaoPass
 from .surface import BackSurfacePass, SurfacePass
-from .triangle import BackTrianglePass, TrianglePass
+from .triangle import BackComputePass, BackTrianglePass, TrianglePass
 
 # The AO pass of each method (settings.METHODS); every one reads the same first
 # passes (triangle, surface) and writes the "ao" texture.
@@ -47,6 +47,7 @@ __all__ = [
     "AO_PASSES",
     "AccumulatePass",
     "AoPass",
+    "BackComputePass",
     "BackSurfacePass",
     "BackTrianglePass",
     "Binding",

@@ -185,3 +185,105 @@ class BackTrianglePass(TrianglePass):
 
         self.scene_buffer(r, "tri_solid", lambda scene: triangle_solid_codes(scene.meshes))
         self._cull = back_cull_mode(self._scene_data["tri_solid"][1])
+
+
+# the compute back pass's per-pixel atomics (wgsl/psrao/back_layer_pass.wgsl)
+BACK_DEPTH_BUFFER = Binding(40, "back_depth_bits", "storage_rw")
+BACK_WINNER_BUFFER = Binding(41, "back_winner", "storage_rw")
+BACK_BIG_LIST = Binding(42, "back_big", "storage_rw")
+# WebGPU's default max-compute-workgroups-per-dimension: wider dispatches take rows
+MAX_GROUPS = 65535
+# the big-triangle dispatches' workgroups of 64 (BIG_LANES in the shader): more lanes
+# only add setup work on a CPU adapter (256 lanes: thin 3.2 ms, 4096: 5.3 ms at 192x144)
+BIG_GROUPS = 4
+
+
+class BackComputePass(BackTrianglePass):
+    """The back layer found in compute (``--back-pass compute``): the same layer as
+    BackTrianglePass, each triangle's pixel centres tested by one invocation, the
+    nearest candidate kept by atomics, then written in the storage mode's textures
+    (wgsl/psrao/back_layer_pass.wgsl). No raster pipeline, no depth attachment."""
+
+    shader = "back_layer_pass.wgsl"
+    ENTRY_POINTS = ("depth_main", "depth_big", "winner_main", "winner_big", "resolve_main")
+
+    def bindings(self, plan):
+        from ..frame import BACK
+        from .base import storage_bindings
+
+        out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
+        out += storage_bindings(plan.storage)  # the front layer's triangle ids
+        out += [BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER, BACK_BIG_LIST]
+        if plan.storage == "packed":
+            out.append(Binding(50, BACK + "tri_packed", "store_rgba32uint"))
+        if plan.storage == "float":
+            out += [Binding(50 + k, f"{BACK}tri_v{k}", "store_rgba32float") for k in range(3)]
+        if plan.storage != "packed":
+            out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
+        return list({b.index: b for b in out}.values())
+
+    def defines(self, plan):
+        mode = plan.storage.upper().replace("-", "_")
+        return {f"STORAGE_{mode}": 1, "STORAGE": plan.storage.replace("-", "_")}
+
+    def prepare(self, r, plan) -> None:
+        """The solid codes (as the raster pass), the two per-pixel atomics buffers on the
+        render grid and the big-triangle list; the renderer releases them on a resize
+        and when a plan does not hold this pass (FramePlan.buffers)."""
+        import wgpu
+
+        super().prepare(r, plan)
+        w, h = plan.render_size
+        usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+        for b in (BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER):
+            if b.resource not in r.res:
+                r.res.buffer(b.resource, 4 * w * h, usage)
+        # the big triangles' count and room for every triangle: never full
+        size = 4 * (r.triangle_count + 1)
+        if BACK_BIG_LIST.resource not in r.res or r.res.get(BACK_BIG_LIST.resource).size < size:
+            r.res.buffer(BACK_BIG_LIST.resource, size, usage)
+
+    def pipeline_key(self, plan) -> tuple:
+        return (self.name, self.shader, tuple(sorted(self.defines(plan).items())))
+
+    def create_pipeline(self, r, plan):
+        import wgpu
+
+        module = r.shader_module(self.shader, self.defines(plan))
+        layout = r.bind_group_layout(self.bindings(plan), wgpu.ShaderStage.COMPUTE)
+        pipeline_layout = r.device.create_pipeline_layout(
+            label=f"psrao:{self.name}", bind_group_layouts=[layout]
+        )
+        return tuple(
+            r.device.create_compute_pipeline(
+                label=f"psrao:{self.name}:{entry}",
+                layout=pipeline_layout,
+                compute={"module": module, "entry_point": entry},
+            )
+            for entry in self.ENTRY_POINTS
+        )
+
+    def encode(self, r, plan, encoder, timestamp_writes):
+        pipelines = r.pipeline(self, plan)
+        bind_group = r.bind_group(self, plan, pipelines[0])
+        for b in (BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER):
+            encoder.clear_buffer(r.res.get(b.resource))
+        encoder.clear_buffer(r.res.get(BACK_BIG_LIST.resource), 0, 4)  # the count
+        kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
+        # One compute pass: WebGPU makes each dispatch's writes visible to the next.
+        cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
+        cp.set_bind_group(0, bind_group)
+        groups = (r.triangle_count + 63) // 64
+        if self.cull_mode() is not None and groups:  # None: no closed mesh, nothing to find
+            width = min(groups, MAX_GROUPS)
+            # the depth phase, then the winner: each over every triangle, then the big ones
+            for k, pipeline in enumerate(pipelines[:4]):
+                cp.set_pipeline(pipeline)
+                if k % 2 == 0:
+                    cp.dispatch_workgroups(width, (groups + width - 1) // width, 1)
+                else:
+                    cp.dispatch_workgroups(BIG_GROUPS, 1, 1)
+        cp.set_pipeline(pipelines[4])
+        w, h = plan.render_size
+        cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
+        cp.end()

@@ -106,7 +106,7 @@ def test_open_meshes_have_no_back_layer_and_keep_their_ao(march):
     r = Renderer(scene, s)
     r.render(settings=s, outputs=("ao",))
     one = r.ao()
-    r.render(settings=s.replace(layers=2), outputs=("ao",))
+    r.render(settings=s.replace(layers=2, back_pass="raster"), outputs=("ao",))
     assert "back_depth" in r.res
     assert np.array_equal(r.ao(), one)
     assert np.all(r.read_texture("back_position")[..., 3] == 0.0)
@@ -176,11 +176,12 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
     # 7,696 triangles on 1,850 render pixels: the auto back pass is the compute one
     f = r.render(settings=s.replace(layers=2), outputs=("ao",))
     assert f.passes[:4] == ["triangle", "surface", "back", "back_surface"]
-    assert layer | {"back_depth_bits", "back_winner", "back_big"} <= set(r.res.items)
+    words = {"back_key"} if r.ctx.has_atomic64 else {"back_depth_bits", "back_winner"}
+    assert layer | words | {"back_big"} <= set(r.res.items)
     assert "back_depth" not in r.res
     r.render(settings=s.replace(layers=2, back_pass="raster"), outputs=("ao",))
     assert layer | {"back_depth"} <= set(r.res.items)
-    assert not {"back_depth_bits", "back_winner", "back_big"} & set(r.res.items)
+    assert not {"back_key", "back_depth_bits", "back_winner", "back_big"} & set(r.res.items)
     f = r.render(settings=s.replace(layers=2, method="gtao"), outputs=("ao",))
     assert "back" not in f.passes and "back_tri_packed" not in r.res
     r.render(settings=s.replace(layers=2, view="back_depth"), outputs=("image",))
@@ -286,17 +287,39 @@ def test_compute_back_pass_of_open_meshes_is_empty():
     assert np.all(r.read_texture("back_position")[..., 3] == 0.0)
 
 
-def test_auto_back_pass_is_compute_from_one_triangle_per_render_pixel():
+def test_auto_back_pass_is_compute_from_a_triangle_density():
     from wgpu_psrao.frame import back_pass_for
 
     s = Settings(width=100, height=50, guard_band=5)  # 110 x 60 render pixels
-    assert back_pass_for(s, 6600) == "compute"
+    assert back_pass_for(s, 6600) == "compute"  # two phases: from one per pixel
     assert back_pass_for(s, 6599) == "raster"
     assert back_pass_for(s, 6599, guard=0) == "compute"  # an auto band resolved to 0
+    assert back_pass_for(s, 660, atomic64=True) == "compute"  # one phase: from 0.1
+    assert back_pass_for(s, 659, atomic64=True) == "raster"
     assert back_pass_for(s.replace(back_pass="compute"), 1) == "compute"
     assert back_pass_for(s.replace(back_pass="raster"), 10**6) == "raster"
-    # the renderer resolves it with the scene's triangle count
-    scene = ball_on_floor()
+    # the renderer resolves it with the scene's triangle count and its device
+    scene = ball_on_floor()  # 1,294 triangles
     r = Renderer(scene, Settings(width=16, height=12, layers=2, guard_band=0))
     assert r.triangle_count >= 16 * 12 and r.plan(outputs=("ao",)).back_pass == "compute"
-    assert r.plan(r.settings.replace(width=160, height=120), ("ao",)).back_pass == "raster"
+    assert r.plan(r.settings.replace(width=400, height=400), ("ao",)).back_pass == "raster"
+
+
+def test_compute_back_pass_is_the_same_with_and_without_64_bit_atomics():
+    # one 64-bit atomicMax of (depth, complement of the index) against two 32-bit phases
+    from wgpu_psrao.gpu import create_context, get_context
+
+    if not get_context().has_atomic64:
+        pytest.skip("this adapter has no 64-bit atomics: only the two-phase path runs")
+    scene = ball_on_floor()
+    s = Settings(width=80, height=60, samples=4, storage="packed", layers=2, back_pass="compute")
+    out = []
+    for ctx in (get_context(), create_context(without_features=("shader-int64-atomic-all-ops",))):
+        r = Renderer(scene, s, context=ctx)
+        assert r.plan(outputs=("ao",)).atomic64 == ctx.has_atomic64
+        r.render(outputs=("ao",))
+        held = {"back_key"} if ctx.has_atomic64 else {"back_depth_bits", "back_winner"}
+        assert held <= set(r.res.items)
+        out.append((r.read_texture("back_tri_packed"), r.ao()))
+    assert (out[0][0][..., 3] > 0).sum() > 300
+    assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])

@@ -30,7 +30,7 @@ MIPMAPPED = {"hiz"}
 
 # buffers a pass creates for its frame (passes/triangle.py BackComputePass); the
 # renderer releases them when a plan does not hold that pass
-FRAME_BUFFERS = ("back_depth_bits", "back_winner", "back_big")
+FRAME_BUFFERS = ("back_key", "back_depth_bits", "back_winner", "back_big")
 
 # texture resource -> its format
 TEXTURES = {
@@ -79,6 +79,7 @@ class FramePlan:
     layers: int = 1  # psrao's scene layers (2: the back layer)
     guard: int = 0  # guard band: extra texels on every side of the first passes
     back_pass: str = "raster"  # how the back layer is found: "raster" or "compute"
+    atomic64: bool = False  # the device has 64-bit atomicMax (GpuContext.has_atomic64)
 
     @property
     def render_size(self) -> tuple[int, int]:
@@ -124,8 +125,12 @@ class FramePlan:
         return names
 
     def buffers(self) -> list[str]:
-        """The FRAME_BUFFERS this plan's passes use: the compute back pass's atomics."""
-        return list(FRAME_BUFFERS) if self.back and self.back_pass == "compute" else []
+        """The FRAME_BUFFERS this plan's passes use: the compute back pass's atomics
+        (one 64-bit word per pixel, or two 32-bit ones) and its big-triangle list."""
+        if not (self.back and self.back_pass == "compute"):
+            return []
+        words = ["back_key"] if self.atomic64 else ["back_depth_bits", "back_winner"]
+        return [*words, "back_big"]
 
     def textures(self) -> list[str]:
         from .passes.triangle import targets
@@ -180,6 +185,7 @@ def make_plan(
     primitive_index: bool,
     guard: int | None = None,
     triangles: int = 0,
+    atomic64: bool = False,
 ) -> FramePlan:
     """The plan of a frame; ``guard`` is the guard band in texels once resolved (an
     auto band depends on the camera: Renderer.guard_band), else the setting's;
@@ -231,22 +237,31 @@ def make_plan(
         method=settings.method,
         march=settings.march,
         layers=settings.layers,
-        back_pass=back_pass_for(settings, triangles, guard),
+        back_pass=back_pass_for(settings, triangles, guard, atomic64),
+        atomic64=atomic64,
         guard=max(settings.guard_band, 0) if guard is None else guard,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
     )
 
 
-def back_pass_for(settings: Settings, triangles: int, guard: int | None = None) -> str:
+# the auto back pass: compute from this many triangles per render pixel, with the
+# device's 64-bit atomics (one phase) and without them (two phases); measured on the
+# bench scenes (docs/march.md, "The back layer in compute")
+COMPUTE_BACK_FROM = {True: 0.1, False: 1.0}
+
+
+def back_pass_for(
+    settings: Settings, triangles: int, guard: int | None = None, atomic64: bool = False
+) -> str:
     """The back pass of ``settings.back_pass``; "auto": the compute pass where the
-    scene has at least one triangle per render pixel. The raster pass pays every
-    triangle's setup, the compute one a little per triangle and the rest per pixel
-    centre covered (docs/march.md: the bunny's 69,698 triangles at 192x144, about
-    two per pixel, 16.2 -> 9.1 ms; the default scene's 7,696, 0.2 per pixel,
-    3.5 -> 4.1 ms)."""
+    scene has at least COMPUTE_BACK_FROM triangles per render pixel. The raster
+    pass pays every triangle's set-up, the compute one a little per triangle and
+    the rest per covered pixel centre of its large triangles (at 192x144 with
+    64-bit atomics: the bunny, 2 triangles per pixel, 17.0 -> 5.5 ms; the default
+    scene, 0.2, 3.7 -> 2.8 ms; `thin` and `open`, 0.04, 1.9 -> 2.4 and 1.3 -> 1.8 ms)."""
     if settings.back_pass != "auto":
         return settings.back_pass
     g = max(settings.guard_band, 0) if guard is None else guard
     pixels = (settings.width + 2 * g) * (settings.height + 2 * g)
-    return "compute" if triangles >= pixels else "raster"
+    return "compute" if triangles >= COMPUTE_BACK_FROM[atomic64] * pixels else "raster"

@@ -30,7 +30,16 @@ NO_ADAPTER_HELP = (
     "sudo apt-get install mesa-vulkan-drivers, Mesa's software driver lavapipe)"
 )
 
-_WANTED_FEATURES = ("primitive-index", "timestamp-query")
+# shader-int64 + its atomics: the compute back pass keeps depth and triangle in one
+# 64-bit atomic (one phase instead of two, passes/triangle.py); it loads the word
+# back, which min-max alone does not allow
+_WANTED_FEATURES = (
+    "primitive-index",
+    "timestamp-query",
+    "shader-int64",
+    "shader-int64-atomic-min-max",
+    "shader-int64-atomic-all-ops",
+)
 _WANTED_LIMITS = (
     "max-color-attachment-bytes-per-sample",
     "max-storage-buffer-binding-size",
@@ -50,6 +59,12 @@ class GpuContext:
     @property
     def has_primitive_index(self) -> bool:
         return "primitive-index" in self.features
+
+    @property
+    def has_atomic64(self) -> bool:
+        """64-bit integer atomics, atomicMax and atomicLoad (the compute back pass)."""
+        wanted = {"shader-int64", "shader-int64-atomic-min-max", "shader-int64-atomic-all-ops"}
+        return wanted <= self.features
 
     @property
     def has_timestamps(self) -> bool:

@@ -432,6 +432,7 @@ class Renderer:
             self.ctx.has_primitive_index,
             self.guard_band(s),
             self.triangle_count,
+            self.ctx.has_atomic64,
         )
         if plan not in self._checked_plans:
             check_plan(self, plan)

@@ -187,7 +187,9 @@ class BackTrianglePass(TrianglePass):
         self._cull = back_cull_mode(self._scene_data["tri_solid"][1])
 
 
-# the compute back pass's per-pixel atomics (wgsl/psrao/back_layer_pass.wgsl)
+# the compute back pass's per-pixel atomics (wgsl/psrao/back_layer_pass.wgsl): one
+# 64-bit word (depth, winner) where the device has 64-bit atomics, else two phases
+BACK_KEY_BUFFER = Binding(40, "back_key", "storage_rw")
 BACK_DEPTH_BUFFER = Binding(40, "back_depth_bits", "storage_rw")
 BACK_WINNER_BUFFER = Binding(41, "back_winner", "storage_rw")
 BACK_BIG_LIST = Binding(42, "back_big", "storage_rw")
@@ -207,13 +209,24 @@ class BackComputePass(BackTrianglePass):
     shader = "back_layer_pass.wgsl"
     ENTRY_POINTS = ("depth_main", "depth_big", "winner_main", "winner_big", "resolve_main")
 
+    @staticmethod
+    def atomics(plan) -> tuple[Binding, ...]:
+        """The per-pixel atomics buffers of ``plan`` (8 bytes per render pixel either way)."""
+        return (BACK_KEY_BUFFER,) if plan.atomic64 else (BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER)
+
+    def entry_points(self, plan) -> tuple[str, ...]:
+        """With 64-bit atomics one phase: the winner's dispatches are not needed."""
+        if plan.atomic64:
+            return ("depth_main", "depth_big", "resolve_main")
+        return self.ENTRY_POINTS
+
     def bindings(self, plan):
         from ..frame import BACK
         from .base import storage_bindings
 
         out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
         out += storage_bindings(plan.storage)  # the front layer's triangle ids
-        out += [BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER, BACK_BIG_LIST]
+        out += [*self.atomics(plan), BACK_BIG_LIST]
         if plan.storage == "packed":
             out.append(Binding(50, BACK + "tri_packed", "store_rgba32uint"))
         if plan.storage == "float":
@@ -224,7 +237,11 @@ class BackComputePass(BackTrianglePass):
 
     def defines(self, plan):
         mode = plan.storage.upper().replace("-", "_")
-        return {f"STORAGE_{mode}": 1, "STORAGE": plan.storage.replace("-", "_")}
+        return {
+            f"STORAGE_{mode}": 1,
+            "STORAGE": plan.storage.replace("-", "_"),
+            "ATOMIC64": int(plan.atomic64),
+        }
 
     def prepare(self, r, plan) -> None:
         """The solid codes (as the raster pass), the two per-pixel atomics buffers on the
@@ -235,9 +252,9 @@ class BackComputePass(BackTrianglePass):
         super().prepare(r, plan)
         w, h = plan.render_size
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-        for b in (BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER):
+        for b in self.atomics(plan):
             if b.resource not in r.res:
-                r.res.buffer(b.resource, 4 * w * h, usage)
+                r.res.buffer(b.resource, 8 * w * h // len(self.atomics(plan)), usage)
         # the big triangles' count and room for every triangle: never full
         size = 4 * (r.triangle_count + 1)
         if BACK_BIG_LIST.resource not in r.res or r.res.get(BACK_BIG_LIST.resource).size < size:
@@ -260,13 +277,13 @@ class BackComputePass(BackTrianglePass):
                 layout=pipeline_layout,
                 compute={"module": module, "entry_point": entry},
             )
-            for entry in self.ENTRY_POINTS
+            for entry in self.entry_points(plan)
         )
 
     def encode(self, r, plan, encoder, timestamp_writes):
         pipelines = r.pipeline(self, plan)
         bind_group = r.bind_group(self, plan, pipelines[0])
-        for b in (BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER):
+        for b in self.atomics(plan):
             encoder.clear_buffer(r.res.get(b.resource))
         encoder.clear_buffer(r.res.get(BACK_BIG_LIST.resource), 0, 4)  # the count
         kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
@@ -277,13 +294,13 @@ class BackComputePass(BackTrianglePass):
         if self.cull_mode() is not None and groups:  # None: no closed mesh, nothing to find
             width = min(groups, MAX_GROUPS)
             # the depth phase, then the winner: each over every triangle, then the big ones
-            for k, pipeline in enumerate(pipelines[:4]):
+            for k, pipeline in enumerate(pipelines[:-1]):
                 cp.set_pipeline(pipeline)
                 if k % 2 == 0:
                     cp.dispatch_workgroups(width, (groups + width - 1) // width, 1)
                 else:
                     cp.dispatch_workgroups(BIG_GROUPS, 1, 1)
-        cp.set_pipeline(pipelines[4])
+        cp.set_pipeline(pipelines[-1])
         w, h = plan.render_size
         cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
         cp.end()

@@ -29,9 +29,14 @@
 @group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
 @group(0) @binding(6) var ps_front_depth: texture_depth_2d;
 // Per render-grid pixel, cleared to 0 before the pass: the candidate depth's bits
-// (depth >= 0, so its bits order as the floats do) and the winner's complement.
+// (depth >= 0, so its bits order as the floats do) and the winner's complement;
+// with 64-bit atomics both in one word (depth high), kept in one phase.
+//!if ATOMIC64
+@group(0) @binding(40) var<storage, read_write> ps_back_key: array<atomic<u64>>;
+//!else
 @group(0) @binding(40) var<storage, read_write> ps_back_depth: array<atomic<u32>>;
 @group(0) @binding(41) var<storage, read_write> ps_back_winner: array<atomic<u32>>;
+//!endif
 // The big triangles: [0] their count (cleared before the pass), then their indices.
 @group(0) @binding(42) var<storage, read_write> ps_back_big: array<atomic<u32>>;
 
@@ -122,11 +127,15 @@ fn raster(c0: vec4f, c1: vec4f, c2: vec4f, t: u32, mesh: u32, flipped: bool, pha
                 continue;
             }
             let i = u32(y) * ps_frame.size.x + u32(x);
+//!if ATOMIC64
+            atomicMax(&ps_back_key[i], (u64(bitcast<u32>(z)) << 32u) | u64(~t));
+//!else
             if (phase == PHASE_DEPTH) {
                 atomicMax(&ps_back_depth[i], bitcast<u32>(z));
             } else if (atomicLoad(&ps_back_depth[i]) == bitcast<u32>(z)) {
                 atomicMax(&ps_back_winner[i], ~t);
             }
+//!endif
         }
     }
 }
@@ -255,7 +264,11 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
         return;
     }
     let texel = vec2i(gid.xy);
+//!if ATOMIC64
+    let won = u32(atomicLoad(&ps_back_key[gid.y * size.x + gid.x]) & u64(0xffffffffu));
+//!else
     let won = atomicLoad(&ps_back_winner[gid.y * size.x + gid.x]);
+//!endif
     // As the raster's cleared targets where no fragment was kept: all zero.
     var tri = ps_empty_tri();
     if (won != 0u) {

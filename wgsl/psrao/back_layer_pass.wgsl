@@ -5,15 +5,17 @@
 // triangle tests the pixel centres inside its screen bounds; a triangle with more
 // than BIG_PIXELS of them is listed instead and its pixels are shared by every
 // invocation of a second dispatch (one lane walking a wall's 18,000 would hold up
-// the pass). Five dispatches:
-//   depth_main, depth_big     the nearest candidate depth per pixel (atomicMax:
-//                             reverse-Z); the first lists the big triangles,
-//   winner_main, winner_big   among the candidates at that depth the lowest
-//                             triangle index (atomicMax of its complement: the
-//                             raster keeps the first drawn),
+// the pass). With ATOMIC64 (the device has 64-bit atomics) three dispatches:
+//   depth_main, depth_big     the nearest candidate per pixel: atomicMax of
+//                             (depth bits, complement of the triangle index), so
+//                             at equal depth the lowest index wins, as the
+//                             raster keeps the first drawn; the first dispatch
+//                             lists the big triangles,
 //   resolve_main              per pixel, the winner written in the storage mode's
 //                             textures, word for word what the raster's fragment
 //                             stage writes.
+// Without it five: depth_main and depth_big keep the depth alone, then
+// winner_main and winner_big the lowest index among the candidates at it.
 // Every result is an atomic maximum, so the order in which the invocations run
 // (and list) changes nothing: the layer is deterministic.
 // Why: on a CPU adapter a raster pass pays per triangle (vertex, setup, binning)

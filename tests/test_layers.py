@@ -303,6 +303,16 @@ def test_auto_back_pass_is_compute_from_a_triangle_density():
     r = Renderer(scene, Settings(width=16, height=12, layers=2, guard_band=0))
     assert r.triangle_count >= 16 * 12 and r.plan(outputs=("ao",)).back_pass == "compute"
     assert r.plan(r.settings.replace(width=400, height=400), ("ao",)).back_pass == "raster"
+    # and meta.json says which ran
+    from wgpu_psrao.export import metadata
+
+    for settings, ran in (
+        (r.settings, "compute"),
+        (r.settings.replace(width=400, height=400), "raster"),
+        (r.settings.replace(layers=1), None),
+    ):
+        frame = r.render(settings=settings, outputs=("ao",))
+        assert metadata(r, frame, settings)["back_pass"] == ran
 
 
 def test_compute_back_pass_is_the_same_with_and_without_64_bit_atomics():

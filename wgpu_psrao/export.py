@@ -143,6 +143,8 @@ def metadata(renderer, frame, settings) -> dict:
         "steps_used": settings.effective_steps,
         # texels the first passes rendered beyond each image edge (the setting resolved)
         "guard_band": renderer.guard_band(settings),
+        # how the back layer was found (--back-pass resolved), None without one
+        "back_pass": back_pass(renderer),
         # the hierarchical march's counts: directions the iteration cap cut short
         "march": renderer.march_stats(),
         "effects": list(renderer.scene.effects),
@@ -167,3 +169,10 @@ def metadata(renderer, frame, settings) -> dict:
         "gpu_memory_total_bytes": sum(frame.gpu_memory_bytes.values()),
         "adapter": renderer.ctx.summary(),
     }
+
+
+def back_pass(renderer) -> str | None:
+    """The back pass the last frame ran ("raster" or "compute"; settings.back_pass
+    "auto" resolved), None when it held no back layer."""
+    plan = getattr(renderer, "last_plan", None)
+    return plan.back_pass if plan is not None and plan.back else None

@@ -333,3 +333,55 @@ def test_compute_back_pass_is_the_same_with_and_without_64_bit_atomics():
         out.append((r.read_texture("back_tri_packed"), r.ao()))
     assert (out[0][0][..., 3] > 0).sum() > 300
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
+
+
+def ball_render(back_pass, scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", march="linear"):
+    """ball_on_floor with two layers, scaled and shifted: (AO, mask, back triangle ids)."""
+    base = ball_on_floor()
+    sh = np.asarray(shift)
+    meshes = [Mesh(m.name, m.positions * scale + sh, m.indices) for m in base.meshes]
+    c = base.camera
+    cam = Camera(
+        tuple(np.asarray(c.eye) * scale + sh),
+        tuple(np.asarray(c.target) * scale + sh),
+        c.up,
+        c.fov_y,
+    ).validate()
+    s = Settings(
+        width=64,
+        height=48,
+        samples=32,
+        steps=32,
+        radius=0.6 * scale,
+        blur=False,
+        storage=storage,
+        march=march,
+        layers=2,
+        back_pass=back_pass,
+        guard_band=0,
+    )
+    r = Renderer(Scene(cam, meshes, source="<ball on floor>"), s)
+    r.render(outputs=("ao", "surface"))
+    ids = r.read_texture("back_tri_id")
+    return r.ao().astype(np.float64), r.surface()[0], ids
+
+
+@pytest.mark.parametrize("march", ["linear", "hierarchical"])
+@pytest.mark.parametrize("back_pass", ["raster", "compute"])
+def test_two_layers_keep_the_scale_and_far_offset_invariances(back_pass, march):
+    # the robustness suite's invariances (test_robust_e2e.py) with a solid's back layer:
+    # a power-of-two scale changes no float operation's result, so nothing moves; far
+    # from the origin the camera-relative positions keep the layer and the AO
+    from test_robust_e2e import ao_difference
+
+    a, m, ids = ball_render(back_pass, march=march)
+    assert (ids > 0).sum() > 300
+    b, m2, ids2 = ball_render(back_pass, scale=1024.0, march=march)
+    assert np.array_equal(m, m2) and np.array_equal(ids, ids2) and np.array_equal(a, b)
+    for shift in ((1e4, -3e3, 5e4), (123456.789, 0.0, -98765.4321)):
+        b, m2, ids2 = ball_render(back_pass, shift=shift, march=march)
+        mm = m & m2
+        assert (m == m2).mean() > 0.99, shift
+        assert ((ids > 0) == (ids2 > 0)).mean() > 0.99, shift
+        diff, allowed = ao_difference(a, b, mm)
+        assert diff <= allowed, (shift, diff, allowed)

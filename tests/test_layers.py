@@ -175,11 +175,13 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
     layer = {"back_tri_packed", "back_position", "back_normal"}
     # 7,696 triangles on 1,850 render pixels: the auto back pass is the compute one
     f = r.render(settings=s.replace(layers=2), outputs=("ao",))
-    assert f.passes[:4] == ["triangle", "surface", "back", "back_surface"]
+    # the compute back pass writes the back planes itself: no back surface pass
+    assert f.passes[:4] == ["triangle", "surface", "back", "ao"]
     words = {"back_key"} if r.ctx.has_atomic64 else {"back_depth_bits", "back_winner"}
     assert layer | words | {"back_big"} <= set(r.res.items)
     assert "back_depth" not in r.res
-    r.render(settings=s.replace(layers=2, back_pass="raster"), outputs=("ao",))
+    f = r.render(settings=s.replace(layers=2, back_pass="raster"), outputs=("ao",))
+    assert f.passes[:2] == ["back", "back_surface"]  # the front passes did not change
     assert layer | {"back_depth"} <= set(r.res.items)
     assert not {"back_key", "back_depth_bits", "back_winner", "back_big"} & set(r.res.items)
     f = r.render(settings=s.replace(layers=2, method="gtao"), outputs=("ao",))
@@ -206,7 +208,9 @@ def back_layers(scene, s):
         f = r.render(settings=s.replace(back_pass=bp), outputs=("ao",))
         assert "back" in f.passes
         assert ("back_depth" in r.res) == (bp == "raster")  # compute: no depth attachment
-        tex = {n: r.read_texture(BACK + n) for n, _ in TARGETS[s.storage]}
+        assert ("back_surface" in f.passes) == (bp == "raster")
+        names = [BACK + n for n, _ in TARGETS[s.storage]] + ["back_position", "back_normal"]
+        tex = {n.removeprefix(BACK): r.read_texture(n) for n in names}
         ids = tex["tri_packed"][..., 3] if s.storage == "packed" else tex["tri_id"]
         out.append((tex, ids.astype(np.int64), r.ao()))
     return out
@@ -216,7 +220,8 @@ def back_layers(scene, s):
 @pytest.mark.parametrize("scene_name", ["default", "ball"])
 def test_compute_back_pass_finds_the_raster_back_layer(storage, scene_name):
     # the same pixels covered, the same triangle at nearly every one (the others: a
-    # pixel centre on an edge two candidates share), there word for word the same storage
+    # pixel centre on an edge two candidates share), there word for word the same
+    # storage and bit for bit the same plane (the compute pass's resolve writes it)
     scene = ball_on_floor() if scene_name == "ball" else load_scene()
     s = Settings(width=80, height=60, samples=4, storage=storage, layers=2)
     (tex_r, id_r, ao_r), (tex_c, id_c, ao_c) = back_layers(scene, s)

@@ -24,6 +24,8 @@ def on_render_grid(name: str) -> bool:
 
 # prefix of the back layer's resources (the front layer's names after it)
 BACK = "back_"
+# the back layer's plane per pixel (the back surface pass, or the compute back pass)
+BACK_PLANES = ("back_position", "back_normal")
 
 # textures with a mip chain (the depth pyramid: one level per mip, passes/hiz.py)
 MIPMAPPED = {"hiz"}
@@ -111,7 +113,8 @@ class FramePlan:
     def pass_names(self) -> list[str]:
         names = ["triangle", "surface"]
         if self.back:
-            names += ["back", "back_surface"]
+            # the compute back pass writes the back planes itself (its resolve)
+            names += ["back"] if self.back_pass == "compute" else ["back", "back_surface"]
         if self.hiz:
             names.append("hiz")
         if self.ao:
@@ -167,8 +170,9 @@ def pass_writes(name: str, storage: str, smooth: bool = False) -> tuple[str, ...
         return ("depth", *(n for n, _ in targets(storage, smooth)))
     return {
         "surface": ("position", "normal"),
-        "back": ("back_depth", *(BACK + n for n, _ in TARGETS[storage])),
-        "back_surface": ("back_position", "back_normal"),
+        # the compute back pass also writes the planes (pass_names)
+        "back": ("back_depth", *(BACK + n for n, _ in TARGETS[storage]), *BACK_PLANES),
+        "back_surface": BACK_PLANES,
         "hiz": ("hiz", "hiz_patch"),
         "ao": ("ao", "ao_iterations"),
         "accumulate": ("ao_sum", "ao_mean"),

@@ -233,6 +233,11 @@ class BackComputePass(BackTrianglePass):
             out += [Binding(50 + k, f"{BACK}tri_v{k}", "store_rgba32float") for k in range(3)]
         if plan.storage != "packed":
             out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
+        # the back planes too: the frame needs no back surface pass after this one
+        out += [
+            Binding(54, "back_position", "store_rgba32float"),
+            Binding(55, "back_normal", "store_rgba32float"),
+        ]
         return list({b.index: b for b in out}.values())
 
     def defines(self, plan):

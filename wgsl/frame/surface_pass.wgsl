@@ -1,12 +1,6 @@
 // Surface pass (compute): each pixel's surface point and geometric normal from
-// its own stored triangle. The camera ray (origin = eye = 0 in camera-relative
-// space) is intersected with the plane of the stored, possibly quantized,
-// triangle, so the shading point lies exactly on the geometry the secondary
-// rays are tested against (robustness.md, "Self-intersection").
-//! include "lib_frame.wgsl"
-//! include "lib_camera.wgsl"
-//! include "lib_intersect.wgsl"
-//! include "lib_mesh.wgsl"
+// its own stored triangle (lib_surface.wgsl).
+//! include "lib_surface.wgsl"
 //! include "storage_{STORAGE}.wgsl"
 
 @group(0) @binding(20) var out_position: texture_storage_2d<rgba32float, write>;
@@ -19,26 +13,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         return;
     }
     let texel = vec2i(gid.xy);
-    let tri = ps_load_triangle(texel);
-    var position = vec4f(0.0);  // w = 1: the pixel centre sees geometry
-    var normal = vec4f(0.0);  // w = view depth (distance along the forward axis)
-    if (tri.id != 0u) {
-        let d = ps_camera_dir(vec2f(gid.xy) + 0.5, vec2f(size), ps_frame.ray_x.xyz, ps_frame.ray_y.xyz, ps_frame.ray_z.xyz);
-        var t = ps_intersect_plane(vec3f(0.0), d, tri.v0, tri.v1, tri.v2);
-        var n = ps_triangle_normal(tri.v0, tri.v1, tri.v2);
-        if (!(t > 0.0)) {
-            // The stored triangle is degenerate (all vertices in one quantization
-            // cell, say) or seen edge-on: fall back to the exact mesh triangle.
-            let exact = ps_mesh_triangle(tri.id - 1u);
-            t = ps_intersect_plane(vec3f(0.0), d, exact.v0, exact.v1, exact.v2);
-            n = ps_triangle_normal(exact.v0, exact.v1, exact.v2);
-        }
-        if (t > 0.0) {
-            n = select(n, -n, dot(n, d) > 0.0);  // face the camera
-            position = vec4f(d * t, 1.0);
-            normal = vec4f(n, t * dot(d, ps_frame.ray_z.xyz));
-        }
-    }
-    textureStore(out_position, texel, position);
-    textureStore(out_normal, texel, normal);
+    let s = ps_surface(ps_load_triangle(texel), gid.xy);
+    textureStore(out_position, texel, s.position);
+    textureStore(out_normal, texel, s.normal);
 }

@@ -7,7 +7,12 @@
 @group(0) @binding(10) var ps_tri_packed: texture_2d<u32>;
 
 fn ps_load_triangle(texel: vec2i) -> PsTri {
-    let w = textureLoad(ps_tri_packed, texel, 0);
+    return ps_unpack_triangle(textureLoad(ps_tri_packed, texel, 0));
+}
+
+// A texel's four words as the triangle they store (the compute back pass decodes
+// what it has just packed, as a later pass would load it).
+fn ps_unpack_triangle(w: vec4u) -> PsTri {
     if (w.w == 0u) {
         return ps_empty_tri();
     }

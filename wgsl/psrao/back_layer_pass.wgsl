@@ -25,6 +25,7 @@
 //! include "lib_frame.wgsl"
 //! include "lib_mesh.wgsl"
 //! include "lib_pack.wgsl"
+//! include "lib_surface.wgsl"
 //! include "storage_{STORAGE}.wgsl"
 
 // Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
@@ -53,6 +54,10 @@
 //!if !STORAGE_PACKED
 @group(0) @binding(53) var out_id: texture_storage_2d<r32uint, write>;
 //!endif
+// The back layer's plane per pixel, as the back surface pass gives it for the
+// raster back pass (lib_surface.wgsl), from the triangle as stored.
+@group(0) @binding(54) var out_back_position: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(55) var out_back_normal: texture_storage_2d<rgba32float, write>;
 
 const PHASE_DEPTH: u32 = 0u;
 const PHASE_WINNER: u32 = 1u;
@@ -290,6 +295,9 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
         );
     }
     textureStore(out_packed, texel, words);
+    let stored = ps_unpack_triangle(words);
+//!else
+    let stored = tri;  // float32 vertices and the id: the mesh triangle itself
 //!endif
 //!if STORAGE_FLOAT
     let one = select(0.0, 1.0, won != 0u);
@@ -300,4 +308,7 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
 //!if !STORAGE_PACKED
     textureStore(out_id, texel, vec4u(tri.id));
 //!endif
+    let plane = ps_surface(stored, gid.xy);
+    textureStore(out_back_position, texel, plane.position);
+    textureStore(out_back_normal, texel, plane.normal);
 }

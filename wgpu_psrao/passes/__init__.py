@@ -5,6 +5,7 @@
 | triangle  | raster  | frame, positions, indices               | triangle storage, depth |
 | surface   | compute | frame, triangle storage (+ mesh)        | position, normal        |
 | back      | raster  | frame, mesh, solids, depth, front ids    | back_* storage, depth   |
+| back      | compute | the same (--back-pass compute)           | back_* storage, planes  |
 | back_surf.| compute | frame, back_* storage (+ mesh)          | back_position, _normal  |
 | hiz       | compute | frame, position, normal                 | hiz (mips), hiz_patch   |
 | ao        | compute | frame, position, normal, triangle stor. | ao                      |

@@ -112,10 +112,11 @@ def test_open_meshes_have_no_back_layer_and_keep_their_ao(march):
     assert np.all(r.read_texture("back_position")[..., 3] == 0.0)
 
 
-def test_back_layer_lies_behind_the_front_on_the_same_solid():
+@pytest.mark.parametrize("back_pass", ["raster", "compute"])
+def test_back_layer_lies_behind_the_front_on_the_same_solid(back_pass):
     scene = load_scene()
     s = scene.render_settings().replace(
-        width=80, height=60, samples=2, storage="triangle-id", layers=2
+        width=80, height=60, samples=2, storage="triangle-id", layers=2, back_pass=back_pass
     )
     r = Renderer(scene, s)
     r.render(outputs=("ao", "surface"))
@@ -158,6 +159,7 @@ def test_culled_back_pass_stores_what_the_unculled_one_does(flip, monkeypatch):
     codes = triangle_solid_codes(scene.meshes)
     assert back_cull_mode(codes) == {0: "front", 2: "back", 1: "none"}[len(flip)]
     s = Settings(width=80, height=60, samples=2, storage="triangle-id", layers=2)
+    s = s.replace(back_pass="raster")  # the culling is the raster pass's
     out = []
     for cull in (solids.back_cull_mode, lambda codes: "none"):
         monkeypatch.setattr(solids, "back_cull_mode", cull)
@@ -299,13 +301,18 @@ def test_auto_back_pass_is_compute_from_a_triangle_density():
     assert back_pass_for(s, 6600) == "compute"  # two phases: from one per pixel
     assert back_pass_for(s, 6599) == "raster"
     assert back_pass_for(s, 6599, guard=0) == "compute"  # an auto band resolved to 0
-    assert back_pass_for(s, 660, atomic64=True) == "compute"  # one phase: from 0.1
-    assert back_pass_for(s, 659, atomic64=True) == "raster"
+    assert back_pass_for(s, 1, atomic64=True) == "compute"  # one phase: always
+    assert back_pass_for(s, 0, atomic64=True) == "compute"
     assert back_pass_for(s.replace(back_pass="compute"), 1) == "compute"
     assert back_pass_for(s.replace(back_pass="raster"), 10**6) == "raster"
-    # the renderer resolves it with the scene's triangle count and its device
+    # the renderer resolves it with the scene's triangle count and its device: here
+    # one without 64-bit atomics, where the density decides
+    from wgpu_psrao.gpu import create_context
+
     scene = ball_on_floor()  # 1,294 triangles
-    r = Renderer(scene, Settings(width=16, height=12, layers=2, guard_band=0))
+    ctx = create_context(without_features=("shader-int64-atomic-all-ops",))
+    assert not ctx.has_atomic64
+    r = Renderer(scene, Settings(width=16, height=12, layers=2, guard_band=0), context=ctx)
     assert r.triangle_count >= 16 * 12 and r.plan(outputs=("ao",)).back_pass == "compute"
     assert r.plan(r.settings.replace(width=400, height=400), ("ao",)).back_pass == "raster"
     # and meta.json says which ran

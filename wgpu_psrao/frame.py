@@ -250,9 +250,10 @@ def make_plan(
 
 
 # the auto back pass: compute from this many triangles per render pixel, with the
-# device's 64-bit atomics (one phase) and without them (two phases); measured on the
-# bench scenes (docs/march.md, "The back layer in compute")
-COMPUTE_BACK_FROM = {True: 0.1, False: 1.0}
+# device's 64-bit atomics (one phase: on every bench scene at least as fast as the
+# raster back pass and its surface pass) and without them (two phases); measured
+# with benchmarks/back_pass.py (docs/march.md, "The back layer in compute")
+COMPUTE_BACK_FROM = {True: 0.0, False: 1.0}
 
 
 def back_pass_for(
@@ -261,9 +262,11 @@ def back_pass_for(
     """The back pass of ``settings.back_pass``; "auto": the compute pass where the
     scene has at least COMPUTE_BACK_FROM triangles per render pixel. The raster
     pass pays every triangle's set-up, the compute one a little per triangle and
-    the rest per covered pixel centre of its large triangles (at 192x144 with
-    64-bit atomics: the bunny, 2 triangles per pixel, 17.0 -> 5.5 ms; the default
-    scene, 0.2, 3.7 -> 2.8 ms; `thin` and `open`, 0.04, 1.9 -> 2.4 and 1.3 -> 1.8 ms)."""
+    the rest per covered pixel centre of its large triangles, and it writes the
+    back planes itself (192x144, 64-bit atomics, raster back + back surface ->
+    compute: the bunny 17.1 -> 7.1 ms, the default scene 6.9 -> 4.1, `open` 3.3 ->
+    3.0, `thin` 3.8 -> 3.8; with two phases the bunny took 9.1 ms and the default
+    scene 4.1 before the planes moved in, so they keep a threshold)."""
     if settings.back_pass != "auto":
         return settings.back_pass
     g = max(settings.guard_band, 0) if guard is None else guard

@@ -146,8 +146,8 @@ class Settings:
         "it pays every triangle's setup, on the bunny as much as the first draw), compute "
         "(one invocation per triangle tests the pixel centres it covers, atomics keep the "
         "nearest: a triangle that covers none costs little, a large one costs per pixel) "
-        "or auto: compute from 0.1 triangles per render pixel where the device has 64-bit "
-        "atomics, from one without; "
+        "or auto: compute where the device has 64-bit atomics, else from one triangle per "
+        "render pixel; "
         "the same layer but for ties at pixel centres on shared edges (docs/march.md)",
     )
     radius: float = setting(

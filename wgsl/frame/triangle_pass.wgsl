@@ -136,16 +136,8 @@ fn fs_main(f: FsIn) -> PackedOut {
     }
 //!endif
     let tri = ps_mesh_triangle(triangle_index(f));
-    let lo = ps_frame.box_min.xyz;
-    let inv = ps_frame.box_inv_extent.xyz;
-    let bits = ps_frame.bits.xyz;
     var out: PackedOut;
-    out.words = vec4u(
-        ps_pack_vertex(tri.v0, lo, inv, bits),
-        ps_pack_vertex(tri.v1, lo, inv, bits),
-        ps_pack_vertex(tri.v2, lo, inv, bits),
-        tri.id,
-    );
+    out.words = ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
 //!if SMOOTH
     out.shading = shading_normal(f);
 //!endif

@@ -5,6 +5,7 @@
 // and unbiased (robustness.md, "Quantization to k bits"). The numpy mirror is
 // wgpu_psrao/packing.py.
 //! include "lib_math.wgsl"
+//! include "lib_tri.wgsl"
 
 // Shifts are taken modulo 32 in WGSL: (1 << 32) - 1 would be 0.
 fn ps_field_mask(k: u32) -> u32 {
@@ -39,6 +40,17 @@ fn ps_pack_vertex(p: vec3f, box_min: vec3f, inv_extent: vec3f, bits: vec3u) -> u
     let qz = ps_quantize(u.z, bits.z);
     // bits.y + bits.z <= 31 because every field has at least one bit.
     return (qx << (bits.y + bits.z)) | (qy << bits.z) | qz;
+}
+
+// A triangle's texel of the packed storage: its three vertices, then its id + 1
+// (what the triangle pass's fragment stage and the compute back pass write).
+fn ps_pack_triangle(tri: PsTri, box_min: vec3f, inv_extent: vec3f, bits: vec3u) -> vec4u {
+    return vec4u(
+        ps_pack_vertex(tri.v0, box_min, inv_extent, bits),
+        ps_pack_vertex(tri.v1, box_min, inv_extent, bits),
+        ps_pack_vertex(tri.v2, box_min, inv_extent, bits),
+        tri.id,
+    );
 }
 
 fn ps_unpack_vertex(w: u32, box_min: vec3f, extent: vec3f, bits: vec3u) -> vec3f {

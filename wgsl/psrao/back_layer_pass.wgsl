@@ -284,15 +284,7 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
 //!if STORAGE_PACKED
     var words = vec4u(0u);
     if (won != 0u) {
-        let lo = ps_frame.box_min.xyz;
-        let inv = ps_frame.box_inv_extent.xyz;
-        let bits = ps_frame.bits.xyz;
-        words = vec4u(
-            ps_pack_vertex(tri.v0, lo, inv, bits),
-            ps_pack_vertex(tri.v1, lo, inv, bits),
-            ps_pack_vertex(tri.v2, lo, inv, bits),
-            tri.id,
-        );
+        words = ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
     }
     textureStore(out_packed, texel, words);
     let stored = ps_unpack_triangle(words);

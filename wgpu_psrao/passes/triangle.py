@@ -195,8 +195,9 @@ BACK_WINNER_BUFFER = Binding(41, "back_winner", "storage_rw")
 BACK_BIG_LIST = Binding(42, "back_big", "storage_rw")
 # WebGPU's default max-compute-workgroups-per-dimension: wider dispatches take rows
 MAX_GROUPS = 65535
-# the big-triangle dispatches' workgroups of 64 (BIG_LANES in the shader): more lanes
-# only add setup work on a CPU adapter (256 lanes: thin 3.2 ms, 4096: 5.3 ms at 192x144)
+# the big-triangle dispatches' workgroups of 64 (the shader shares a big triangle's
+# pixel centres over all their lanes): more lanes only add set-up work on a CPU
+# adapter (256 lanes: thin 3.2 ms, 4096: 5.3 ms at 192x144)
 BIG_GROUPS = 4
 
 
@@ -211,8 +212,10 @@ class BackComputePass(BackTrianglePass):
 
     @staticmethod
     def atomics(plan) -> tuple[Binding, ...]:
-        """The per-pixel atomics buffers of ``plan`` (8 bytes per render pixel either way)."""
-        return (BACK_KEY_BUFFER,) if plan.atomic64 else (BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER)
+        """The per-pixel atomics buffers of ``plan`` (8 bytes per render pixel either way),
+        as FramePlan.buffers lists them."""
+        words = (BACK_KEY_BUFFER, BACK_DEPTH_BUFFER, BACK_WINNER_BUFFER)
+        return tuple(b for b in words if b.resource in plan.buffers())
 
     def entry_points(self, plan) -> tuple[str, ...]:
         """With 64-bit atomics one phase: the winner's dispatches are not needed."""

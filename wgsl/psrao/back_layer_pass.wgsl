@@ -61,10 +61,9 @@
 
 const PHASE_DEPTH: u32 = 0u;
 const PHASE_WINNER: u32 = 1u;
-// A triangle with more pixel centres in its bounds is big (shared by all lanes).
+// A triangle with more pixel centres in its bounds is big (shared by all lanes
+// of the big dispatches, as many as passes/triangle.py dispatches).
 const BIG_PIXELS: u32 = 2048u;
-// Lanes of the big dispatches (passes/triangle.py dispatches BIG_GROUPS x 64).
-const BIG_LANES: u32 = 256u;
 
 // What the small dispatches do with a big triangle: the depth phase lists it, the
 // winner phase skips it (listed already); the big dispatches walk it.
@@ -85,15 +84,12 @@ fn to_pixel(c: vec4f, size: vec2f) -> vec3f {
     return vec3f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y, ndc.z);
 }
 
-// One triangle (all vertices in front of the near plane) over the pixel centres
-// inside its bounds: a centre on an edge counts for both triangles sharing it, so
-// a closed mesh leaves no crack (the raster's fill rule gives it to one; the
-// depth test then keeps the nearer, as here).
-fn raster(c0: vec4f, c1: vec4f, c2: vec4f, t: u32, mesh: u32, flipped: bool, phase: u32, walk: Walk) {
+// One triangle (all vertices in front of the near plane, given as to_pixel
+// gives them) over the pixel centres inside its bounds: a centre on an edge
+// counts for both triangles sharing it, so a closed mesh leaves no crack (the
+// raster's fill rule gives it to one; the depth test then keeps the nearer, as here).
+fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, phase: u32, walk: Walk) {
     let size = vec2f(ps_frame.size);
-    let p0 = to_pixel(c0, size);
-    let p1 = to_pixel(c1, size);
-    let p2 = to_pixel(c2, size);
     let area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
     // The raster's front_facing with y down; the layer keeps the mesh's back faces
     // in its own winding (the fragment stage's front_facing == flipped).
@@ -185,20 +181,21 @@ fn triangle(t: u32, phase: u32, walk: Walk) {
     let size = vec2f(ps_frame.size);
     if (all(d >= vec3f(0.0))) {
         // the common case, without the clipper's local array
-        let p0 = to_pixel(c0, size).xy;
-        let p1 = to_pixel(c1, size).xy;
-        let p2 = to_pixel(c2, size).xy;
-        if (!leave_to_big(t, min(p0, min(p1, p2)), max(p0, max(p1, p2)), walk)) {
-            raster(c0, c1, c2, t, mesh, flipped, phase, walk);
+        let p0 = to_pixel(c0, size);
+        let p1 = to_pixel(c1, size);
+        let p2 = to_pixel(c2, size);
+        let lo = min(p0.xy, min(p1.xy, p2.xy));
+        if (!leave_to_big(t, lo, max(p0.xy, max(p1.xy, p2.xy)), walk)) {
+            raster(p0, p1, p2, t, mesh, flipped, phase, walk);
         }
         return;
     }
     if (!any(d >= vec3f(0.0))) {
         return;  // wholly in front of the near plane
     }
-    // Sutherland-Hodgman against one plane: 3 or 4 vertices, in order.
+    // Sutherland-Hodgman against one plane: 3 or 4 vertices, in order, in pixels.
     let c = array<vec4f, 3>(c0, c1, c2);
-    var poly: array<vec4f, 4>;
+    var poly: array<vec3f, 4>;
     var n = 0u;
     var lo = size;
     var hi = vec2f(0.0);
@@ -208,18 +205,17 @@ fn triangle(t: u32, phase: u32, walk: Walk) {
         let da = d[k];
         let db = d[(k + 1u) % 3u];
         if (da >= 0.0) {
-            poly[n] = a;
+            poly[n] = to_pixel(a, size);
             n++;
         }
         if ((da >= 0.0) != (db >= 0.0)) {
-            poly[n] = a + (b - a) * (da / (da - db));
+            poly[n] = to_pixel(a + (b - a) * (da / (da - db)), size);
             n++;
         }
     }
     for (var k = 0u; k < n; k++) {
-        let p = to_pixel(poly[k], size).xy;
-        lo = min(lo, p);
-        hi = max(hi, p);
+        lo = min(lo, poly[k].xy);
+        hi = max(hi, poly[k].xy);
     }
     if (leave_to_big(t, lo, hi, walk)) {
         return;
@@ -236,11 +232,12 @@ fn triangle_of(gid: vec3u, groups: vec3u) -> u32 {
     return gid.x + gid.y * groups.x * 64u;
 }
 
-// Every big triangle, its pixel centres dealt out over the BIG_LANES lanes.
-fn big(lane: u32, phase: u32) {
+// Every big triangle, its pixel centres dealt out over the dispatch's lanes.
+fn big(gid: vec3u, groups: vec3u, phase: u32) {
+    let lanes = groups.x * 64u;
     let n = min(atomicLoad(&ps_back_big[0]), arrayLength(&ps_back_big) - 1u);
     for (var i = 0u; i < n; i++) {
-        triangle(atomicLoad(&ps_back_big[i + 1u]), phase, Walk(lane, BIG_LANES, BIG_WALK));
+        triangle(atomicLoad(&ps_back_big[i + 1u]), phase, Walk(gid.x, lanes, BIG_WALK));
     }
 }
 
@@ -250,8 +247,8 @@ fn depth_main(@builtin(global_invocation_id) gid: vec3u, @builtin(num_workgroups
 }
 
 @compute @workgroup_size(64)
-fn depth_big(@builtin(global_invocation_id) gid: vec3u) {
-    big(gid.x, PHASE_DEPTH);
+fn depth_big(@builtin(global_invocation_id) gid: vec3u, @builtin(num_workgroups) groups: vec3u) {
+    big(gid, groups, PHASE_DEPTH);
 }
 
 @compute @workgroup_size(64)
@@ -260,8 +257,8 @@ fn winner_main(@builtin(global_invocation_id) gid: vec3u, @builtin(num_workgroup
 }
 
 @compute @workgroup_size(64)
-fn winner_big(@builtin(global_invocation_id) gid: vec3u) {
-    big(gid.x, PHASE_WINNER);
+fn winner_big(@builtin(global_invocation_id) gid: vec3u, @builtin(num_workgroups) groups: vec3u) {
+    big(gid, groups, PHASE_WINNER);
 }
 
 @compute @workgroup_size(8, 8)

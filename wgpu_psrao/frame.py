@@ -228,6 +228,7 @@ def make_plan(
     # Smooth normals feed the final picture's Lambert term (and their export); written
     # for every image, whatever the view, so a view change re-runs only the composite.
     smooth = shading and (image or "shading_normal" in outputs)
+    guard = max(settings.guard_band, 0) if guard is None else guard
     return FramePlan(
         size=(settings.width, settings.height),
         storage=storage,
@@ -243,7 +244,7 @@ def make_plan(
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
         atomic64=atomic64,
-        guard=max(settings.guard_band, 0) if guard is None else guard,
+        guard=guard,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
     )

@@ -139,11 +139,15 @@ def test_front_check_finds_the_budgets_where_psrao_is_above():
     ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(1.0, 0.2), (4.0, 0.06)])
     c = bench.front_check(ours, peer)
     assert [a["budget_ms"] for a in c["above"]] == [1.0] and c["above"][0]["ours"] is None
+    assert (c["no_frame"], c["worse"]) == (1, 0)
+    assert c["verdict"].endswith(": 1 below its cheapest frame (2.0 ms)")
     # worse at equal time: above from 4 ms until psrao's 5 ms run
     ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(2.0, 0.05), (4.0, 0.02)])
     c = bench.front_check(ours, peer)
     assert [a["budget_ms"] for a in c["above"]] == [4.0]
     assert c["verdict"].startswith("above at 1 of 3 budgets")
+    assert (c["no_frame"], c["worse"]) == (0, 1)
+    assert c["verdict"].endswith(": 1 where its best is worse (4.0 ms)")
 
 
 def test_density_and_thin_checks():

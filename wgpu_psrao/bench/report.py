@@ -244,13 +244,32 @@ def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict
             continue
         if o is None or o["mae"] > factor * p["mae"]:
             above.append({"budget_ms": t, "ours": o["mae"] if o else None, "peer": p["mae"]})
+    # the two kinds of "above": budgets below ours' cheapest frame, where only the peer
+    # has one, and budgets where ours has frames but the peer's best is better
+    none = [a for a in above if a["ours"] is None]
+    worse = [a for a in above if a["ours"] is not None]
     if not above:
         verdict = EVERY_BUDGET
     else:
         shown = ", ".join(f"{a['budget_ms']:.1f}" for a in above[:8])
         more = f" and {len(above) - 8} more" if len(above) > 8 else ""
         verdict = f"above at {len(above)} of {len(budgets)} budgets ({shown}{more} ms)"
-    return {"verdict": verdict, "budgets": len(budgets), "above": above}
+        parts = []
+        if none:
+            cheapest = min(r["sum_pass_ms"] for r in ours) if ours else math.inf
+            parts.append(f"{len(none)} below its cheapest frame ({cheapest:.1f} ms)")
+        if worse:
+            lo, hi = (f"{worse[k]['budget_ms']:.1f}" for k in (0, -1))
+            span = lo if lo == hi else f"{lo} .. {hi}"
+            parts.append(f"{len(worse)} where its best is worse ({span} ms)")
+        verdict += ": " + ", ".join(parts)
+    return {
+        "verdict": verdict,
+        "budgets": len(budgets),
+        "above": above,
+        "no_frame": len(none),
+        "worse": len(worse),
+    }
 
 
 def pareto_checks(groups: dict[str, list[dict]]) -> dict:

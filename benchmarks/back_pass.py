@@ -16,10 +16,11 @@ from __future__ import annotations
 import argparse
 import statistics
 
+from common import scene_names
+
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
 from wgpu_psrao.bench.runner import timed_frames
-from wgpu_psrao.bench.scenes import BUNNY
 
 PASSES = ("triangle", "back", "back_surface", "ao")
 
@@ -33,7 +34,7 @@ def main() -> None:
     ap.add_argument("--storage", default="packed")
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
-    scenes = [s for s in args.scenes.split(",") if s != "bunny" or BUNNY.exists()]
+    scenes = scene_names(args.scenes)
     print(f"{w}x{h}, {args.storage}, 4 x 16, two layers; ms: median [min .. max] of {args.rounds}")
     print("| scene | triangles | back pass | " + " | ".join(PASSES) + " | sum of passes |")
     print("|---|---:|---|" + "---:|" * (len(PASSES) + 1))

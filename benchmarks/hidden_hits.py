@@ -27,10 +27,10 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from common import scene_names
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
-from wgpu_psrao.bench.scenes import BUNNY
 from wgpu_psrao.reference import self_intersection_offset
 
 CLASSES = ("visible", "inside", "behind back", "no back", "off grid")
@@ -137,7 +137,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=32)
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
-    scenes = [s for s in args.scenes.split(",") if s != "bunny" or BUNNY.exists()]
+    scenes = scene_names(args.scenes)
     print(
         f"{w}x{h}, {args.rays} rays per pixel; psrao float, linear, {args.samples} x "
         f"{args.steps}, no blur; shares of all rays by their first hit"

@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import argparse
 
-from wgpu_psrao import Renderer, load_scene
-from wgpu_psrao.bench import scene_path
+from common import scene_names, scenes_with_reference
+
 from wgpu_psrao.bench.grid import Config
-from wgpu_psrao.bench.runner import measure, reference, settings_of
-from wgpu_psrao.bench.scenes import BUNNY
+from wgpu_psrao.bench.runner import measure, settings_of
 from wgpu_psrao.settings import NOISES
 
 
@@ -32,17 +31,13 @@ def main() -> None:
     args = ap.parse_args()
     w, h = args.width, args.height
     samples = [int(n) for n in args.samples.split(",")]
-    scenes = [s for s in args.scenes.split(",") if s != "bunny" or BUNNY.exists()]
+    scenes = scene_names(args.scenes)
     configs = [Config("psrao", "packed", (11, 11, 10), n, 16, "linear", 2) for n in samples]
     configs.append(Config("gtao", "triangle-id", (11, 11, 10), 4, 16))
     print(f"{w}x{h}, Embree reference with {args.rays} rays per pixel")
     print("| scene | method | directions | noise | MAE (blurred) | MAE (unblurred) |")
     print("|---|---|---|---|---|---|")
-    for name in scenes:
-        scene = load_scene(scene_path(name))
-        base = scene.render_settings()
-        renderer = Renderer(scene, base.replace(width=w, height=h))
-        ref, mask, _ = reference(renderer, base, w, h, args.rays)
+    for name, base, renderer, ref, mask in scenes_with_reference(scenes, w, h, args.rays):
         for cfg in configs:
             for noise in NOISES:
                 s = settings_of(base.replace(noise=noise), cfg, w, h)

@@ -15,10 +15,10 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from common import scene_names
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
-from wgpu_psrao.bench.scenes import BUNNY
 from wgpu_psrao.reference_cli import reference_for_renderer
 
 
@@ -33,7 +33,7 @@ def main() -> None:
     ap.add_argument("--rays", type=int, default=256)
     args = ap.parse_args()
     thicknesses = [float(t) for t in args.thickness.split(",")]
-    scenes = [s for s in args.scenes.split(",") if s != "bunny" or BUNNY.exists()]
+    scenes = scene_names(args.scenes)
     mae: dict[str, list[float]] = {}
     print(f"{args.width}x{args.height}, {args.samples} x {args.steps}, {args.rays} rays")
     print("| scene | method | thickness | MAE | bias |\n|---|---|---|---|---|")

@@ -82,7 +82,6 @@ class FramePlan:
     guard: int = 0  # guard band: extra texels on every side of the first passes
     back_pass: str = "raster"  # how the back layer is found: "raster" or "compute"
     atomic64: bool = False  # the device has 64-bit atomicMax (GpuContext.has_atomic64)
-    slice_rays: int = 0  # psrao's rays per half-slice (settings.slice_rays; 0: directions)
 
     @property
     def render_size(self) -> tuple[int, int]:
@@ -220,11 +219,6 @@ def make_plan(
             "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 "
             'and the effect "ao"',
         )
-    if settings.slice_rays and not (settings.method == "psrao" and settings.march == "linear"):
-        raise culprit(
-            Settings.flag_of("slice_rays"),
-            "slices are psrao's linear march: they need --method psrao and --march linear",
-        )
     wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations", "back_depth"))
     ao = "ao" in effects and wants_ao
     blur = ao and "blur" in effects and settings.blur
@@ -250,7 +244,6 @@ def make_plan(
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
         atomic64=atomic64,
-        slice_rays=settings.slice_rays,
         guard=guard,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,

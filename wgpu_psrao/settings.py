@@ -94,18 +94,6 @@ class Settings:
     samples: int = setting(
         16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"
     )
-    slice_rays: int = setting(
-        0,
-        lo=0,
-        hi=8,
-        units="rays per half-slice",
-        stage="ao",
-        shader=True,
-        help="psrao, linear march: 0 = the thesis' directions, each marched alone; M >= 1 = "
-        "slices through the eye, --samples of them: all rays of a slice project onto one "
-        "screen line, so each half is marched once and its triangles tested against M rays "
-        "(2 M rays per slice, one march per half; docs/march.md)",
-    )
     steps: int = setting(
         0,
         lo=0,

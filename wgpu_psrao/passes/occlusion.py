@@ -1,9 +1,7 @@
 """AO pass: the thesis' screen-space march with exact ray-triangle tests (3.2.2).
 
 ``march = "linear"`` is the thesis' march (wgsl/psrao/ao_pass.wgsl, kept unchanged so
-the thesis stays reproducible), or with ``slice_rays`` its directions in slices through
-the eye, each half-slice marched once for all its rays (wgsl/psrao/ao_slice_pass.wgsl);
-``"hierarchical"`` visits every texel the ray
+the thesis stays reproducible); ``"hierarchical"`` visits every texel the ray
 crosses through the depth pyramid and tests each texel's closed surface patch
 as well (wgsl/psrao/ao_hiz_pass.wgsl, docs/march.md).
 """
@@ -43,9 +41,7 @@ class AoPass(ComputePass):
     render_grid = True  # G-buffer reads and projections there; the AO on the image's grid
 
     def shader_for(self, plan) -> str:
-        if plan.hiz:
-            return "ao_hiz_pass.wgsl"
-        return "ao_slice_pass.wgsl" if plan.slice_rays else "ao_pass.wgsl"
+        return "ao_hiz_pass.wgsl" if plan.hiz else "ao_pass.wgsl"
 
     def bindings(self, plan):
         out = [
@@ -81,7 +77,4 @@ class AoPass(ComputePass):
         r.device.queue.write_buffer(r.res.get("march_stats"), 0, MARCH_STATS.zeros().tobytes())
 
     def constants(self, plan):
-        out = {"FALLOFF": FALLOFF_CODES[plan.falloff]}
-        if plan.slice_rays and not plan.hiz:
-            out["SLICE_RAYS"] = plan.slice_rays
-        return out
+        return {"FALLOFF": FALLOFF_CODES[plan.falloff]}

@@ -26,27 +26,10 @@ fn ps_behind_front(x: vec3f, v0: vec3f, v1: vec3f, v2: vec3f) -> bool {
 
 // In front of texel t's back plane, where the texel has one.
 fn ps_inside_back(x: vec3f, t: vec2i) -> bool {
-    return ps_in_front_of_back(x, ps_back_plane(t));
-}
-
-// Texel t's back plane, fetched once for several points (ao_slice_pass.wgsl); the
-// normal is read only where the texel has a back face.
-struct PsBackPlane {
-    position: vec4f,  // w = 0: no back face
-    normal: vec3f,
-}
-
-fn ps_back_plane(t: vec2i) -> PsBackPlane {
     let bp = textureLoad(in_back_position, t, 0);
     if (bp.w == 0.0) {
-        return PsBackPlane(bp, vec3f(0.0));
-    }
-    return PsBackPlane(bp, textureLoad(in_back_normal, t, 0).xyz);
-}
-
-fn ps_in_front_of_back(x: vec3f, plane: PsBackPlane) -> bool {
-    if (plane.position.w == 0.0) {
         return false;  // no back face of the same closed mesh: no thickness known
     }
-    return dot(plane.normal, x - plane.position.xyz) > 0.0;
+    let bn = textureLoad(in_back_normal, t, 0).xyz;
+    return dot(bn, x - bp.xyz) > 0.0;
 }

@@ -260,7 +260,11 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
 
     grid = bench.TINY
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
-    assert len(rows) == len(bench.configs(grid)) * len(grid.resolutions) * len(grid.scenes)
+    # every configuration, and each again at the grid's other blur half-widths
+    runs = len(bench.configs(grid)) * len(grid.resolutions) * len(grid.scenes)
+    assert len(rows) == runs * (1 + len(grid.blur_radii))
+    blurs = {r["blur_radius"] for r in rows}
+    assert blurs == {str(k) for k in (4, *grid.blur_radii)}, blurs
     assert set(bench.CSV_FIELDS) <= set(rows[0])
     for r in rows:
         for k in ("ao_ms", "sum_pass_ms", "frame_ms", "mae", "rmse", "p95", "ssim"):
@@ -417,9 +421,11 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert "## What the guard band and the back layer cost" in table
     # issue 11's check on thin: two layers no worse than one by more than 0.002
     halo = checks["layers"]["thin_no_halo"]
-    key = {(r["method"], r["samples"], r["steps"]): r["mae"] for r in runs}
+    # each run against its one-layer twin: the same configuration and blur half-width
+    key = {(r["method"], r["samples"], r["steps"], r["blur_radius"]): r["mae"] for r in runs}
     diffs = [
-        r["mae"] - key[(r["method"].replace("+back/", "/"), r["samples"], r["steps"])]
+        r["mae"]
+        - key[(r["method"].replace("+back/", "/"), r["samples"], r["steps"], r["blur_radius"])]
         for r in runs
         if "+back/" in r["method"]
     ]
@@ -484,3 +490,26 @@ def test_bad_arguments_exit_2(tmp_path, capsys):
     assert "--marches: unknown spiral (known: linear, hierarchical)" in err
     assert "--marches: unknown (empty)" in err
     assert "Traceback" not in err
+
+
+def test_blurred_again_is_the_run_at_that_blur_radius():
+    # the grid's other blur half-widths: the configuration's AO blurred again is what a
+    # run at that half-width gives, and the frame's time moves by the blur's alone
+    from wgpu_psrao import Renderer, load_scene
+
+    scene = load_scene(bench.scene_path("thin"))
+    base = scene.render_settings()
+    r = Renderer(scene, base.replace(width=32, height=24))
+    ref, mask, _ = bench.reference(r, base, 32, 24, 64)
+    cfg = bench.Config("psrao", "packed", (11, 11, 10), 4, 4)
+    s = bench.settings_of(base, cfg, 32, 24)
+    row = bench.measure(r, s, cfg, ref, mask, 2)
+    again = bench.blurred_again(r, s, row, 2, ref, mask, 2)
+    direct = bench.measure(r, s.replace(blur_radius=2), cfg, ref, mask, 2)
+    assert row["blur_radius"] == s.blur_radius and again["blur_radius"] == 2
+    assert again["mae"] == direct["mae"] and again["ssim"] == direct["ssim"]
+    assert again["mae"] != row["mae"]  # the half-width is what changed
+    assert again["mae_unblurred"] == row["mae_unblurred"]
+    rest = row["sum_pass_ms"] - row["blur_ms"]
+    assert again["sum_pass_ms"] - again["blur_ms"] == pytest.approx(rest)
+    assert bench.report.describe(again) == "4x4 b2" and bench.report.describe(row) == "4x4"

@@ -90,6 +90,20 @@ def test_accumulation_resets_on_what_the_ao_depends_on():
     assert render(settings=r.settings.replace(view="final")).accumulated == 1
 
 
+def test_invalidate_a_stage_reruns_it_and_what_follows():
+    r = Renderer(load_scene(), Settings(width=48, height=36, samples=2, steps=4, accumulate=3))
+    out = ("image", "ao")
+    assert [r.render(outputs=out).accumulated for _ in range(3)] == [1, 2, 3]
+    r.invalidate("blur")  # the bench's blur timed alone: the converged mean stays
+    f = r.render(outputs=out)
+    assert f.passes == ["blur_x", "blur_y", "composite"] and f.accumulated == 3
+    r.invalidate("ao")  # the AO again: its accumulation starts again
+    f = r.render(outputs=out)
+    assert f.passes[0] == "ao" and "surface" not in f.passes and f.accumulated == 1
+    with pytest.raises(ValueError, match="unknown stage 'blurr'"):
+        r.invalidate("blurr")
+
+
 @pytest.mark.parametrize("method", ["hbao", "gtao"])
 def test_peers_draw_new_noise_per_frame(method):
     s = Settings(width=48, height=36, samples=2, steps=4, blur=False, method=method)

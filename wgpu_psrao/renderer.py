@@ -201,11 +201,25 @@ class Renderer:
         self._bind_groups.clear()
         self._signatures.clear()
 
-    def invalidate(self) -> None:
-        """Make the next render re-run every pass (for timing whole frames); an
-        accumulation starts again."""
-        self._signatures.clear()
-        self._accumulation = None
+    def invalidate(self, stage: str | None = None) -> None:
+        """Make the next render re-run every pass (for timing whole frames), or with
+        ``stage`` (settings.STAGES) the passes of that stage and of every later one
+        (the bench times a blur alone); an accumulation starts again when the AO's
+        stage is among them."""
+        from .settings import STAGES
+
+        if stage is not None and stage not in STAGES:
+            raise ValueError(f"unknown stage {stage!r} (known: {', '.join(STAGES)})")
+        if stage is None or self.last_plan is None:
+            self._signatures.clear()
+            self._accumulation = None
+            return
+        later = set(STAGES[STAGES.index(stage) :])
+        for name in list(self._signatures):
+            if self.pass_for(name, self.last_plan).stage in later:
+                del self._signatures[name]
+        if "ao" in later:
+            self._accumulation = None
 
     def set_camera(self, camera: Camera) -> None:
         self.camera = camera.validate()

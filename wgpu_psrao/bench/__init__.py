@@ -49,7 +49,18 @@ from .report import (
     front_check,
     pareto,
 )
-from .runner import Report, density_configs, errors, ssim_masked, timed_frames, triangle_methods
+from .runner import (
+    Report,
+    blurred_again,
+    density_configs,
+    errors,
+    measure,
+    reference,
+    settings_of,
+    ssim_masked,
+    timed_frames,
+    triangle_methods,
+)
 from .scenes import BUNNY, bowl_scene, scene_path, terrain_scene
 
 __all__ = [
@@ -74,16 +85,20 @@ __all__ = [
     "Report",
     "add_arguments",
     "best_within",
+    "blurred_again",
     "bowl_scene",
     "cheapest",
     "configs",
     "density_configs",
     "errors",
     "front_check",
+    "measure",
     "pareto",
+    "reference",
     "run",
     "run_bench",
     "scene_path",
+    "settings_of",
     "ssim_masked",
     "terrain_scene",
     "timed_frames",

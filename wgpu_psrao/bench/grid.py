@@ -37,6 +37,9 @@ class Grid:
     hierarchical_storages: tuple[str, ...] = ("packed32", "float", "triangle-id")
     # psrao with the back layer (--layers 2), both marches, over these storages
     back_storages: tuple[str, ...] = ("packed32", "float")
+    # the blur half-widths each configuration's AO is blurred with again, besides its
+    # scene's own (no method's best is one half-width: docs/bench.md, "Known limits")
+    blur_radii: tuple[int, ...] = ()
     sweep_samples: int = 16
     sweep_steps: int = 16
     sweep_cap: int = HIERARCHICAL_CAP  # the hierarchical march's cap in the triangle sweep
@@ -67,6 +70,7 @@ FULL = Grid(
     steps=(1, 4, 16, 32),
     storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
     triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),
+    blur_radii=(1, 2, 8),
 )
 QUICK = Grid(
     scenes=SCENES,
@@ -79,6 +83,7 @@ QUICK = Grid(
     caps=(16, 64),
     hierarchical_storages=("packed32", "float"),
     back_storages=("packed32",),
+    blur_radii=(2,),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
     density_size=(80, 60),
@@ -97,6 +102,7 @@ TINY = Grid(
     caps=(8,),
     hierarchical_storages=("packed32",),
     back_storages=("packed32",),
+    blur_radii=(2,),
     sweep_samples=4,
     sweep_steps=4,
     sweep_cap=8,

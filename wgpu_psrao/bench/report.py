@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..settings import Settings
 from .grid import BACK_SUFFIX, MARCH_PREFIX
 
 THRESHOLDS = (0.05, 0.02)
@@ -26,6 +27,7 @@ CSV_FIELDS = [
     "layers",
     "samples",
     "steps",
+    "blur_radius",
     "frames",
     "triangle_ms",
     "surface_ms",
@@ -148,9 +150,17 @@ def best_within(rows: list[dict], budget_ms: float) -> dict | None:
     return min(ok, key=lambda r: r["mae"]) if ok else None
 
 
+# the blur half-width a configuration's description leaves unsaid (settings.py's default)
+DEFAULT_BLUR_RADIUS = Settings().blur_radius
+
+
 def describe(r: dict) -> str:
+    """``4x16``: samples x steps; ``4x16 b2`` where the run's blur half-width is not
+    the default (Grid.blur_radii)."""
     steps = f"x{r['steps']}" if r["steps"] != "" else ""
-    return f"{r['samples']}{steps}"
+    blur = r.get("blur_radius", "")
+    extra = f" b{blur}" if blur not in ("", None, DEFAULT_BLUR_RADIUS) else ""
+    return f"{r['samples']}{steps}{extra}"
 
 
 def describe_ours(r: dict) -> str:

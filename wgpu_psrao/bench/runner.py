@@ -131,6 +131,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "layers": cfg.layers if cfg.method == "psrao" else "",
         "samples": cfg.samples,
         "steps": cfg.steps if uses_steps(cfg.method) else "",
+        "blur_radius": settings.blur_radius if blurred else "",
         "frames": frames,
         "triangle_ms": p.get("triangle", 0.0),
         "surface_ms": p.get("surface", 0.0),
@@ -147,6 +148,31 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "pixels": int(m.sum()),
         **err,
         "mae_unblurred": raw,
+    }
+
+
+def blurred_again(renderer, settings, row: dict, radius: int, ref, ref_mask, frames: int) -> dict:
+    """``row``'s configuration with the blur at half-width ``radius`` instead: the same
+    AO (its passes do not run again), the two blur passes timed alone (a warm-up and
+    ``frames`` frames, median), the rest of the frame's time that of ``row``'s run."""
+    s = settings.replace(blur_radius=radius)
+    blur = []
+    for i in range(frames + 1):
+        renderer.invalidate("blur")
+        frame = renderer.render(settings=s, outputs=("ao", "surface"), submit="pass")
+        if i:
+            blur.append(frame.wall_ms.get("blur_x", 0.0) + frame.wall_ms.get("blur_y", 0.0))
+    blur_ms = statistics.median(blur)
+    mask, _, _ = renderer.surface()
+    err = errors(renderer.ao(blurred=True), ref.ao, mask & ref_mask)
+    delta = blur_ms - row["blur_ms"]
+    return {
+        **row,
+        **err,
+        "blur_radius": radius,
+        "blur_ms": blur_ms,
+        "sum_pass_ms": row["sum_pass_ms"] + delta,
+        "frame_ms": row["frame_ms"] + delta,
     }
 
 
@@ -167,19 +193,16 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
             f"{name} {w}x{h}: {scene.triangle_count} triangles, reference {grid.reference_rays} "
             f"rays in {time.perf_counter() - t0:.1f} s (noise MAE ~{ref_noise:.4f})"
         )
+        where = {"scene": name, "triangles": scene.triangle_count, "width": w, "height": h}
+        also = {"reference_rays": grid.reference_rays, "reference_noise_mae": ref_noise}
         for cfg in configs(grid):
-            row = measure(renderer, settings_of(base, cfg, w, h), cfg, ref, ref_mask, grid.frames)
-            report.rows.append(
-                {
-                    "scene": name,
-                    "triangles": scene.triangle_count,
-                    "width": w,
-                    "height": h,
-                    **row,
-                    "reference_rays": grid.reference_rays,
-                    "reference_noise_mae": ref_noise,
-                }
-            )
+            s = settings_of(base, cfg, w, h)
+            row = measure(renderer, s, cfg, ref, ref_mask, grid.frames)
+            report.rows.append({**where, **row, **also})
+            if row["blur_radius"] != "":
+                for k in (k for k in grid.blur_radii if k != s.blur_radius):
+                    again = blurred_again(renderer, s, row, k, ref, ref_mask, grid.frames)
+                    report.rows.append({**where, **again, **also})
             done[0] += 1
             bar(done[0], total)
         if (w, h) == max(grid.resolutions, key=lambda r: r[0] * r[1]):

@@ -76,7 +76,6 @@ class FramePlan:
     composite: bool
     view: str
     falloff: str
-    control_taps: int = 0  # psrao's horizon taps per direction (settings.control_taps)
     method: str = "psrao"
     march: str = "linear"  # psrao's march (settings.MARCHES)
     layers: int = 1  # psrao's scene layers (2: the back layer)
@@ -240,7 +239,6 @@ def make_plan(
         composite=image,
         view=view,
         falloff=settings.falloff,
-        control_taps=settings.control_taps if settings.method == "psrao" else 0,
         method=settings.method,
         march=settings.march,
         layers=settings.layers,

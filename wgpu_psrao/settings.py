@@ -94,19 +94,6 @@ class Settings:
     samples: int = setting(
         16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"
     )
-    control_taps: int = setting(
-        0,
-        lo=0,
-        hi=64,
-        units="taps",
-        stage="ao",
-        shader=True,
-        help="psrao: 0 = each direction counts alone (the thesis); K >= 1 = the depth "
-        "buffer's horizon, from K taps along each direction's slice, as a control "
-        "variate: its occlusion in closed form (GTAO's integral) plus the exact march's "
-        "difference from it, so the mean stays the exact march's and the noise drops "
-        "where the depth buffer predicts the march (docs/march.md)",
-    )
     steps: int = setting(
         0,
         lo=0,

@@ -59,11 +59,7 @@ class AoPass(ComputePass):
         return out
 
     def defines(self, plan):
-        d = {
-            "STORAGE": plan.storage.replace("-", "_"),
-            "LAYERS": int(plan.back),
-            "CONTROL": int(plan.control_taps > 0),
-        }
+        d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
         if plan.hiz:
             d["ITERATIONS"] = int(plan.view == "iterations")
         return d
@@ -81,7 +77,4 @@ class AoPass(ComputePass):
         r.device.queue.write_buffer(r.res.get("march_stats"), 0, MARCH_STATS.zeros().tobytes())
 
     def constants(self, plan):
-        out = {"FALLOFF": FALLOFF_CODES[plan.falloff]}
-        if plan.control_taps:
-            out["CONTROL_TAPS"] = plan.control_taps
-        return out
+        return {"FALLOFF": FALLOFF_CODES[plan.falloff]}

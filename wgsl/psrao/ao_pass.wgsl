@@ -13,11 +13,6 @@
 //!if LAYERS
 //! include "lib_layers.wgsl"
 //!endif
-//!if CONTROL
-//! include "lib_control.wgsl"
-
-override CONTROL_TAPS: u32 = 8u;
-//!endif
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -60,10 +55,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let len_px = length(s1 - s0);
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
         let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
-//!if CONTROL
-        let tap_jitter = ps_unit(ps_pcg(h ^ (0x9e3779b9u + j * 0x85ebca6bu)));
-        occlusion += ps_horizon_control(o, n, w, s0, px.normal.w, r, CONTROL_TAPS, tap_jitter);
-//!endif
         var last_id = own_id;
         // With two layers this is a while-while loop (as the hierarchical march,
         // ao_hiz_pass.wgsl): the inner loop runs the steps until one's ray point lies
@@ -133,13 +124,6 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
             break;  // off screen, a hit, or every step taken
         }
     }
-//!if CONTROL
-    // Not clamped: the control variate's estimate is unbiased but may leave [0, 1]
-    // where its noise does; a clamp per pixel would bias it, so the blur averages
-    // it first and clamps.
-    let ao = 1.0 - occlusion / f32(samples);
-//!else
     let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
-//!endif
     textureStore(out_ao, px.out, vec4f(ao));
 }

@@ -389,6 +389,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     readme = (out / "readme.md").read_text()
     assert readme.startswith("## What accuracy costs in time")
     assert "**In one sentence:** within" in readme
+    assert "x samples x steps x blur half-widths 2, 4 x" in readme  # the scene's 4 and TINY's 2
     for png in ("error_vs_time", "ao_time_vs_triangles", "error_vs_triangles"):
         assert f"docs/figures/bench_{png}.png" in readme
     for march, prefix in (("linear", "psrao/"), ("hierarchical", "psrao-h/")):

@@ -627,12 +627,14 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         "a BVH ray tracer on the GPU (RTAO)" if m == RAY_TRACER else PEER_NAMES[m] for m in present
     ]
     peer_list = _join(names) if names else "no peer"
+    radii = sorted({int(r["blur_radius"]) for r in report.rows if r.get("blur_radius", "") != ""})
+    blurs = f" x blur half-widths {', '.join(map(str, radii))}" if len(radii) > 1 else ""
     text = [
         "## What accuracy costs in time",
         "",
         f"`psrao bench` sweeps methods (psrao with the {' and the '.join(marches)} march "
         f"in {len(storages)} storage variants{back}, {peer_list}, all in this renderer over "
-        f"the same first pass) x samples x steps "
+        f"the same first pass) x samples x steps{blurs} "
         f"x {_n(len({(r['width'], r['height']) for r in report.rows}), 'resolution')} x "
         f"{_n(len(scenes), 'scene')}, plus a density sweep (one hemisphere bowl at "
         f"{_n(len({r['triangles'] for r in report.density_rows}), 'tessellation')}), "

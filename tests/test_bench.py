@@ -486,11 +486,19 @@ def test_bad_arguments_exit_2(tmp_path, capsys):
     assert main(["bench", "--budget-ms", "0", "--out", str(tmp_path / "o")]) == 2
     assert main(["bench", "--marches", "linear,spiral", "--out", str(tmp_path / "o")]) == 2
     assert main(["bench", "--marches", "", "--out", str(tmp_path / "o")]) == 2
+    assert main(["bench", "--blur-radii", "1,33", "--out", str(tmp_path / "o")]) == 2
+    assert main(["bench", "--blur-radii", "", "--out", str(tmp_path / "o")]) == 2
+    both = ["--blur-radii", "2", "--no-blur-sweep"]
+    assert main(["bench", *both, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "--scenes" in err and "--methods" in err
     assert "--marches: unknown spiral (known: linear, hierarchical)" in err
     assert "--marches: unknown (empty)" in err
+    assert "--blur-radii: '33' is not a whole number from 1 to 32" in err
+    assert "--blur-radii: no half-width given" in err
+    assert "--blur-radii: give it or --no-blur-sweep, not both" in err
     assert "Traceback" not in err
+    assert not (tmp_path / "o").exists()  # nothing was written
 
 
 def test_blurred_again_is_the_run_at_that_blur_radius():
@@ -514,3 +522,16 @@ def test_blurred_again_is_the_run_at_that_blur_radius():
     rest = row["sum_pass_ms"] - row["blur_ms"]
     assert again["sum_pass_ms"] - again["blur_ms"] == pytest.approx(rest)
     assert bench.report.describe(again) == "4x4 b2" and bench.report.describe(row) == "4x4"
+
+
+def test_blur_radii_flags_set_the_grid(tmp_path, monkeypatch):
+    # --blur-radii replaces the grid's extra half-widths, --no-blur-sweep drops them
+    from wgpu_psrao.bench import cli
+
+    seen = []
+    monkeypatch.setattr(cli, "run_bench", lambda grid, *a, **k: seen.append(grid) or 0)
+    out = str(tmp_path / "o")
+    assert main(["bench", "--grid", "tiny", "--blur-radii", "8,1,8", "--out", out]) == 0
+    assert main(["bench", "--grid", "tiny", "--no-blur-sweep", "--out", out]) == 0
+    assert main(["bench", "--grid", "tiny", "--out", out]) == 0
+    assert [g.blur_radii for g in seen] == [(8, 1), (), bench.TINY.blur_radii]

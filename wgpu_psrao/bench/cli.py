@@ -11,6 +11,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import InputError
+from ..settings import Settings
 from . import report as rp
 from .grid import ALL_METHODS, GRIDS, MARCHES, SCENES, Grid, configs
 from .runner import (
@@ -38,6 +39,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--methods", metavar="A,B", help=f"subset of {','.join(ALL_METHODS)}")
     parser.add_argument(
         "--marches", metavar="A,B", help=f"psrao's marches, subset of {','.join(MARCHES)}"
+    )
+    parser.add_argument(
+        "--blur-radii",
+        metavar="A,B",
+        help="the blur half-widths (px) each blurred run is blurred at again, besides its "
+        "scene's own [default: the grid's; full 1,2,8]",
+    )
+    parser.add_argument(
+        "--no-blur-sweep", action="store_true", help="only each scene's own blur half-width"
     )
     parser.add_argument(
         "--budget-ms", type=float, default=None, help="time budget of the table [default: median]"
@@ -69,6 +79,22 @@ def _subset(raw: str | None, known: tuple[str, ...], flag: str) -> tuple[str, ..
     return items
 
 
+def _radii(raw: str, flag: str) -> tuple[int, ...]:
+    """Blur half-widths within the setting's range (settings.py, blur_radius)."""
+    spec = Settings.spec("blur_radius")
+    items = [x.strip() for x in raw.split(",") if x.strip()]
+    if not items:
+        raise InputError(f"{flag}: no half-width given (e.g. 1,2,8)")
+    out = []
+    for x in items:
+        if not x.isdigit() or not spec["lo"] <= int(x) <= spec["hi"]:
+            raise InputError(
+                f"{flag}: {x!r} is not a whole number from {spec['lo']} to {spec['hi']}"
+            )
+        out.append(int(x))
+    return tuple(dict.fromkeys(out))
+
+
 # the flags that choose what a run measures: meaningless with --report-from
 MEASURE_FLAGS = {
     "quick": "--quick",
@@ -76,6 +102,8 @@ MEASURE_FLAGS = {
     "scenes": "--scenes",
     "methods": "--methods",
     "marches": "--marches",
+    "blur_radii": "--blur-radii",
+    "no_blur_sweep": "--no-blur-sweep",
     "no_triangle_sweep": "--no-triangle-sweep",
     "no_density_sweep": "--no-density-sweep",
 }
@@ -99,6 +127,12 @@ def run(args: argparse.Namespace) -> int:
         grid = replace(grid, methods=methods)
     if marches:
         grid = replace(grid, marches=marches)
+    if args.blur_radii is not None and args.no_blur_sweep:
+        raise InputError("--blur-radii: give it or --no-blur-sweep, not both")
+    if args.blur_radii is not None:
+        grid = replace(grid, blur_radii=_radii(args.blur_radii, "--blur-radii"))
+    if args.no_blur_sweep:
+        grid = replace(grid, blur_radii=())
     if args.no_triangle_sweep:
         grid = replace(grid, triangle_counts=())
     if args.no_density_sweep:

@@ -59,7 +59,7 @@ from .passes.base import layout_entry
 from .passes.hiz import hiz_levels, hiz_size
 from .requirements import check_plan
 from .scene import Scene
-from .settings import NOISES, Settings
+from .settings import NOISES, STAGES, Settings
 from .shaders import compile_shader
 from .structs import FRAME_PARAMS, MARCH_STATS
 
@@ -206,8 +206,6 @@ class Renderer:
         ``stage`` (settings.STAGES) the passes of that stage and of every later one
         (the bench times a blur alone); an accumulation starts again when the AO's
         stage is among them."""
-        from .settings import STAGES
-
         if stage is not None and stage not in STAGES:
             raise ValueError(f"unknown stage {stage!r} (known: {', '.join(STAGES)})")
         if stage is None or self.last_plan is None:

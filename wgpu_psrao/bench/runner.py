@@ -59,8 +59,9 @@ def errors(ao: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> dict:
 
 
 # ---------------------------------------------------------------------- timing
-def timed_frames(renderer, settings, frames: int, outputs=("ao",)) -> dict:
-    """Warm-up + ``frames`` renders with every pass forced; medians per pass.
+def timed_frames(renderer, settings, frames: int, outputs=("ao",), stage=None) -> dict:
+    """Warm-up + ``frames`` renders with every pass forced (with ``stage``: that stage's
+    passes and the later ones, Renderer.invalidate); medians per pass.
 
     ``sum_pass_ms`` is the median over frames of the sum of the passes' submit +
     wait times, ``frame_ms`` the median wall clock of the whole render() call
@@ -69,7 +70,7 @@ def timed_frames(renderer, settings, frames: int, outputs=("ao",)) -> dict:
     per_pass: dict[str, list[float]] = {}
     sums, walls, stamps = [], [], []
     for i in range(frames + 1):
-        renderer.invalidate()  # force every pass to run (see docs/bench.md)
+        renderer.invalidate(stage)  # force the passes to run (see docs/bench.md)
         t0 = time.perf_counter()
         frame = renderer.render(settings=settings, outputs=outputs, submit="pass")
         wall = (time.perf_counter() - t0) * 1e3
@@ -153,16 +154,11 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
 
 def blurred_again(renderer, settings, row: dict, radius: int, ref, ref_mask, frames: int) -> dict:
     """``row``'s configuration with the blur at half-width ``radius`` instead: the same
-    AO (its passes do not run again), the two blur passes timed alone (a warm-up and
-    ``frames`` frames, median), the rest of the frame's time that of ``row``'s run."""
+    AO (its passes do not run again), the two blur passes timed alone as ``measure``
+    times them (per-pass medians), the rest of the frame's time that of ``row``'s run."""
     s = settings.replace(blur_radius=radius)
-    blur = []
-    for i in range(frames + 1):
-        renderer.invalidate("blur")
-        frame = renderer.render(settings=s, outputs=("ao", "surface"), submit="pass")
-        if i:
-            blur.append(frame.wall_ms.get("blur_x", 0.0) + frame.wall_ms.get("blur_y", 0.0))
-    blur_ms = statistics.median(blur)
+    p = timed_frames(renderer, s, frames, outputs=("ao", "surface"), stage="blur")["passes"]
+    blur_ms = p.get("blur_x", 0.0) + p.get("blur_y", 0.0)
     mask, _, _ = renderer.surface()
     err = errors(renderer.ao(blurred=True), ref.ao, mask & ref_mask)
     delta = blur_ms - row["blur_ms"]

@@ -494,7 +494,8 @@ def test_bad_arguments_exit_2(tmp_path, capsys):
     assert "--scenes" in err and "--methods" in err
     assert "--marches: unknown spiral (known: linear, hierarchical)" in err
     assert "--marches: unknown (empty)" in err
-    assert "--blur-radii: '33' is not a whole number from 1 to 32" in err
+    # the blur_radius setting's own check and message (settings.py)
+    assert "--blur-radii: key 'blur_radius': must be in [1, 32] px (got 33)" in err
     assert "--blur-radii: no half-width given" in err
     assert "--blur-radii: give it or --no-blur-sweep, not both" in err
     assert "Traceback" not in err

@@ -80,18 +80,12 @@ def _subset(raw: str | None, known: tuple[str, ...], flag: str) -> tuple[str, ..
 
 
 def _radii(raw: str, flag: str) -> tuple[int, ...]:
-    """Blur half-widths within the setting's range (settings.py, blur_radius)."""
-    spec = Settings.spec("blur_radius")
+    """Blur half-widths, each validated as the blur_radius setting validates it."""
     items = [x.strip() for x in raw.split(",") if x.strip()]
     if not items:
         raise InputError(f"{flag}: no half-width given (e.g. 1,2,8)")
-    out = []
-    for x in items:
-        if not x.isdigit() or not spec["lo"] <= int(x) <= spec["hi"]:
-            raise InputError(
-                f"{flag}: {x!r} is not a whole number from {spec['lo']} to {spec['hi']}"
-            )
-        out.append(int(x))
+    s = Settings()
+    out = [s.replace(flag, blur_radius=int(x) if x.isdigit() else x).blur_radius for x in items]
     return tuple(dict.fromkeys(out))
 
 

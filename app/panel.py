@@ -153,7 +153,15 @@ class Inspector:
             if imgui.collapsing_header(
                 "Ambient occlusion", imgui.TreeNodeFlags_.default_open.value
             ):
-                for name in ("method", "storage", "march", "layers", "back_pass", "guard_band"):
+                for name in (
+                    "method",
+                    "storage",
+                    "store_pass",
+                    "march",
+                    "layers",
+                    "back_pass",
+                    "guard_band",
+                ):
                     self._setting(name, changes)
                 self._bits(changes)
                 for name in ("samples", "steps", "radius", "thickness", "falloff", "blur"):

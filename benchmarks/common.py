@@ -1,13 +1,16 @@
 """What the benchmark scripts share: the bench scenes they are asked for, each with a
-renderer and the Embree reference at its points (the bench's `reference`)."""
+renderer and the Embree reference at its points (the bench's `reference`), and the
+passes' times of one setting's values measured in turn."""
 
 from __future__ import annotations
 
+import argparse
+import statistics
 from collections.abc import Iterator
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
-from wgpu_psrao.bench.runner import reference
+from wgpu_psrao.bench.runner import reference, timed_frames
 from wgpu_psrao.bench.scenes import BUNNY
 
 
@@ -24,3 +27,62 @@ def scenes_with_reference(names: list[str], width: int, height: int, rays: int) 
         renderer = Renderer(scene, base.replace(width=width, height=height))
         ref, mask, _ = reference(renderer, base, width, height, rays)
         yield name, base, renderer, ref, mask
+
+
+def passes_in_turn(
+    names: list[str],
+    changes: dict,
+    setting: str,
+    values: tuple,
+    passes: tuple,
+    rounds: int,
+    frames: int,
+) -> Iterator[tuple[str, int, str, list[str]]]:
+    """Per scene (its own settings with ``changes``) and value of ``setting``: the scene,
+    its triangles, the value and one cell per pass of ``passes`` and the sum of all
+    passes, "median [min .. max]" in ms over ``rounds`` rounds (each renders every
+    value in turn, its medians of ``frames`` frames), so drift hits all values alike."""
+    for name in names:
+        scene = load_scene(scene_path(name))
+        base = scene.render_settings().replace(**changes)
+        r = Renderer(scene, base)
+        times: dict[tuple, list[float]] = {}
+        for _ in range(rounds):
+            for v in values:
+                t = timed_frames(r, base.replace(**{setting: v}), frames)
+                for p in passes:
+                    times.setdefault((v, p), []).append(t["passes"].get(p, 0.0))
+                times.setdefault((v, "sum"), []).append(t["sum_pass_ms"])
+        for v in values:
+            cells = []
+            for p in (*passes, "sum"):
+                ms = times[(v, p)]
+                cells.append(f"{statistics.median(ms):.1f} [{min(ms):.1f} .. {max(ms):.1f}]")
+            yield name, r.triangle_count, v, cells
+
+
+def in_turn_parser(doc: str) -> argparse.ArgumentParser:
+    """The options every in-turn comparison takes (its docstring's first line as help)."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--size", default="192x144")
+    ap.add_argument("--scenes", default="default,thin,open,bunny")
+    ap.add_argument("--rounds", type=int, default=4)
+    ap.add_argument("--frames", type=int, default=5)
+    return ap
+
+
+def print_in_turn(args, changes: dict, setting: str, values: tuple, passes: tuple, *cells):
+    """passes_in_turn over the scenes and at the size of ``args``, printed as table
+    rows: scene, triangles, ``cells``, the value, then the passes' cells."""
+    w, h = (int(v) for v in args.size.split("x"))
+    rows = passes_in_turn(
+        scene_names(args.scenes),
+        {"width": w, "height": h, **changes},
+        setting,
+        values,
+        passes,
+        args.rounds,
+        args.frames,
+    )
+    for name, triangles, value, times in rows:
+        print("| " + " | ".join([name, str(triangles), *cells, value, *times]) + " |")

@@ -27,7 +27,9 @@ def _expected(effects, outputs=("image",)):
     passes = ["triangle", "surface"] + (["ao"] if ao else [])
     passes += ["blur_x", "blur_y"] if ao and "blur" in effects else []
     passes += ["composite"] if "image" in outputs else []
-    storage = ["tri_packed"] if ao else ["tri_id"]
+    # with AO the raster writes the ids and the surface pass the packed storage from
+    # them (--store-pass resolve); without AO the ids are a visibility buffer
+    storage = ["tri_packed", "tri_id"] if ao else ["tri_id"]
     textures = {"depth", *storage, "position", "normal"}
     textures |= {"ao"} if ao else set()
     textures |= {"ao_tmp", "ao_blurred"} if ao and "blur" in effects else set()

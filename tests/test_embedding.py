@@ -212,18 +212,21 @@ def test_texture_names_what_the_last_render_did_not_make():
 
 @pytest.mark.gpu
 def test_a_device_short_of_a_limit_gets_a_device_error_naming_it():
-    # WebGPU's default 32 bytes per sample cannot hold the float storage's 4 targets.
+    # WebGPU's default 32 bytes per sample cannot hold the float storage's 4 targets,
+    # which the fragment stage writes with --store-pass fragment.
     device = _plain_device(**{"max-color-attachment-bytes-per-sample": 32})
+    fragment = SMALL.replace(storage="float", store_pass="fragment")
     with pytest.raises(DeviceError) as info:
-        Renderer(load_scene(), SMALL.replace(storage="float"), device=device)
+        Renderer(load_scene(), fragment, device=device)
     msg = str(info.value)
     assert "max-color-attachment-bytes-per-sample is 32, needs 52" in msg and "\n" not in msg
-    assert "storage 'packed'" in msg
-    # the packed storage runs on that device; switching to float later is refused too
-    r = Renderer(load_scene(), SMALL, device=device)
+    assert "--store-pass resolve" in msg and "storage 'packed'" in msg
+    # the resolve (the raster writes the 4-byte id) runs on that device; switching
+    # to the fragment stage's storage later is refused too
+    r = Renderer(load_scene(), SMALL.replace(storage="float"), device=device)
     r.render(outputs=("ao",))
     with pytest.raises(DeviceError, match="max-color-attachment-bytes-per-sample"):
-        r.render(SMALL.replace(storage="float"), outputs=("ao",))
+        r.render(fragment, outputs=("ao",))
 
     device = _plain_device(
         **{"max-storage-textures-per-shader-stage": 1, "max-compute-workgroup-size-y": 4}
@@ -231,7 +234,8 @@ def test_a_device_short_of_a_limit_gets_a_device_error_naming_it():
     with pytest.raises(DeviceError) as info:
         Renderer(load_scene(), SMALL, device=device)
     msg = str(info.value)
-    assert "max-storage-textures-per-shader-stage is 1, needs 2 (the surface pass)" in msg
+    # the surface pass writes the point, the normal and the packed storage it resolves
+    assert "max-storage-textures-per-shader-stage is 1, needs 3 (the surface pass)" in msg
     assert "max-compute-workgroup-size-y is 4, needs 8" in msg
 
 

@@ -81,6 +81,7 @@ class FramePlan:
     layers: int = 1  # psrao's scene layers (2: the back layer)
     guard: int = 0  # guard band: extra texels on every side of the first passes
     back_pass: str = "raster"  # how the back layer is found: "raster" or "compute"
+    store_pass: str = "fragment"  # which pass writes the triangle storage (settings)
     atomic64: bool = False  # the device has 64-bit atomicMax (GpuContext.has_atomic64)
 
     @property
@@ -99,6 +100,18 @@ class FramePlan:
     @property
     def ao_final(self) -> str:
         return "ao_blurred" if self.blur else self.ao_raw
+
+    @property
+    def resolve(self) -> bool:
+        """The surface passes write the triangle storage from the raster's triangle ids
+        (--store-pass resolve; triangle-id storage is the ids alone either way)."""
+        return self.store_pass == "resolve" and self.storage != "triangle-id"
+
+    @property
+    def raster_storage(self) -> str:
+        """The storage the raster passes' fragment stage writes: the ids alone when the
+        surface passes resolve the rest."""
+        return "triangle-id" if self.resolve else self.storage
 
     @property
     def back(self) -> bool:
@@ -136,16 +149,19 @@ class FramePlan:
         return [*words, "back_big"]
 
     def textures(self) -> list[str]:
-        from .passes.triangle import targets
+        from .passes.triangle import TARGETS, targets
 
-        names = ["depth", *(n for n, _ in targets(self.storage, self.smooth)), "position", "normal"]
+        stored = [n for n, _ in TARGETS[self.storage]]
+        raster = [n for n, _ in targets(self.raster_storage, self.smooth)]
+        names = ["depth", *dict.fromkeys([*raster, *stored]), "position", "normal"]
         if self.back:
-            from .passes.triangle import TARGETS
-
             # the raster back pass's depth attachment; the compute one keeps its
             # per-pixel atomics in buffers of its own (passes/triangle.py)
-            names += ["back_depth"] if self.back_pass == "raster" else []
-            names += [BACK + n for n, _ in TARGETS[self.storage]]
+            if self.back_pass == "raster":
+                raster = [n for n, _ in TARGETS[self.raster_storage]]
+                names += ["back_depth", *(BACK + n for n in dict.fromkeys([*raster, *stored]))]
+            else:
+                names += [BACK + n for n in stored]
             names += ["back_position", "back_normal"]
         if self.hiz:
             names += ["hiz", "hiz_patch"]
@@ -162,17 +178,21 @@ class FramePlan:
         return names
 
 
-def pass_writes(name: str, storage: str, smooth: bool = False) -> tuple[str, ...]:
-    """The textures a pass writes (see the table in passes/__init__.py)."""
+def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
+    """The textures a pass of ``plan`` writes (see the table in passes/__init__.py)."""
     from .passes.triangle import TARGETS, targets
 
     if name == "triangle":
-        return ("depth", *(n for n, _ in targets(storage, smooth)))
+        return ("depth", *(n for n, _ in targets(plan.raster_storage, plan.smooth)))
+    # what the surface passes resolve from the raster's ids (--store-pass resolve)
+    resolved = tuple(n for n, _ in TARGETS[plan.storage]) if plan.resolve else ()
+    if name == "back":
+        if plan.back_pass == "compute":  # it resolves the storage and the planes itself
+            return (*(BACK + n for n, _ in TARGETS[plan.storage]), *BACK_PLANES)
+        return ("back_depth", *(BACK + n for n, _ in TARGETS[plan.raster_storage]))
     return {
-        "surface": ("position", "normal"),
-        # the compute back pass also writes the planes (pass_names)
-        "back": ("back_depth", *(BACK + n for n, _ in TARGETS[storage]), *BACK_PLANES),
-        "back_surface": BACK_PLANES,
+        "surface": ("position", "normal", *resolved),
+        "back_surface": (*BACK_PLANES, *(BACK + n for n in resolved)),
         "hiz": ("hiz", "hiz_patch"),
         "ao": ("ao", "ao_iterations"),
         "accumulate": ("ao_sum", "ao_mean"),
@@ -243,6 +263,7 @@ def make_plan(
         march=settings.march,
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
+        store_pass=settings.store_pass,
         atomic64=atomic64,
         guard=guard,
         accumulate=ao and settings.accumulate > 1,

@@ -417,11 +417,7 @@ class Renderer:
                 self.res.texture(name, size, fmt, _texture_usage(fmt), mips=mips)
                 self._bind_groups.clear()
                 # a new texture holds nothing yet: the pass that writes it must run
-                for writer in [
-                    p
-                    for p in plan.pass_names()
-                    if name in pass_writes(p, plan.storage, plan.smooth)
-                ]:
+                for writer in [p for p in plan.pass_names() if name in pass_writes(p, plan)]:
                     self._signatures.pop(writer, None)
 
     def scene_buffer_bytes(self) -> int:
@@ -561,6 +557,7 @@ class Renderer:
                 plan.storage,
                 bits,
                 plan.primitive_index,
+                plan.resolve,
             )
         if name == "composite":
             return (upstream, s.stage_key(stage), plan, self.scene.light_dir)

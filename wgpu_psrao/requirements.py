@@ -60,7 +60,7 @@ def plan_limits(renderer, plan: FramePlan) -> dict[str, tuple[int, str]]:
         )
         at_least("max-bindings-per-bind-group", max(b.index for b in bindings) + 1, what)
     at_least("max-uniform-buffer-binding-size", FRAME_PARAMS.dtype.itemsize, "the frame uniform")
-    targets = TARGETS[plan.storage]
+    targets = TARGETS[plan.raster_storage]  # with --store-pass resolve the ids alone
     why = f"storage '{plan.storage}': the triangle pass writes {len(targets)} colour target(s)"
     at_least("max-color-attachments", len(targets), why)
     at_least("max-color-attachment-bytes-per-sample", sum(FORMAT_BYTES[f] for _, f in targets), why)
@@ -95,7 +95,7 @@ def check_plan(renderer, plan: FramePlan) -> None:
         return
     hint = ""
     if any(m.startswith("max-color-attachment") for m in missing) and plan.storage == "float":
-        hint = "; storage 'packed' or 'triangle-id' needs less"
+        hint = "; --store-pass resolve, or storage 'packed' or 'triangle-id', needs less"
     raise DeviceError(
         f"device {renderer.ctx.describe()}: {'; '.join(missing)}{hint} (create the device "
         "with required_limits set from adapter.limits, as wgpu_psrao.gpu.create_context does)"

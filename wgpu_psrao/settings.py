@@ -35,6 +35,7 @@ VIEWS = (
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 BACK_PASSES = ("auto", "raster", "compute")
+STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
@@ -149,6 +150,20 @@ class Settings:
         "or auto: compute where the device has 64-bit atomics, else from one triangle per "
         "render pixel; "
         "the same layer but for ties at pixel centres on shared edges (docs/march.md)",
+    )
+    # resolve: on lavapipe at 192x144 the default scene's triangle + surface passes
+    # 13.5 -> 10.5 ms (packed), 15.8 -> 12.0 ms (float); the bunny's about the same
+    # (docs/frame.md, "Who writes the triangle storage"; benchmarks/store_pass.py)
+    store_pass: str = setting(
+        "resolve",
+        choices=STORE_PASSES,
+        stage="triangle",
+        shader=True,
+        help="which pass writes the triangle storage (packed, float): fragment (the thesis: "
+        "the triangle pass's fragment stage fetches the three vertices of every fragment it "
+        "shades and writes them) or resolve (the raster writes the triangle id alone, the "
+        "surface pass fetches each pixel's triangle once and writes the same words); "
+        "triangle-id storage is the same either way",
     )
     radius: float = setting(
         0.5, lo=1e-12, hi=1e12, units="world units", stage="ao", help="ambient occlusion radius"

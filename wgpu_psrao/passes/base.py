@@ -31,6 +31,16 @@ def storage_bindings(storage: str) -> list[Binding]:
     return [*MESH_BINDINGS, Binding(13, "tri_id", "tex_uint")]
 
 
+def store_bindings(storage: str, prefix: str = "") -> list[Binding]:
+    """The storage mode's textures as a compute pass writes them (lib_store.wgsl; the id
+    apart), the back layer's with ``prefix``."""
+    if storage == "packed":
+        return [Binding(50, prefix + "tri_packed", "store_rgba32uint")]
+    if storage == "float":
+        return [Binding(50 + k, f"{prefix}tri_v{k}", "store_rgba32float") for k in range(3)]
+    return []
+
+
 FRAME_BINDING = Binding(0, "frame", "uniform")
 # the frame buffer again, as storage: loop counts read from it (see lib_frame.wgsl)
 FRAME_COUNTS_BINDING = Binding(3, "frame", "storage_ro")

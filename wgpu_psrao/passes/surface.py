@@ -1,8 +1,22 @@
-"""Surface pass: each pixel's point and normal from its own stored triangle."""
+"""Surface pass: each pixel's point and normal from its own stored triangle; with
+``--store-pass resolve`` it first writes the triangle storage from the raster's ids."""
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, MESH_BINDINGS, Binding, ComputePass, storage_bindings
+from .base import (
+    FRAME_BINDING,
+    MESH_BINDINGS,
+    Binding,
+    ComputePass,
+    storage_bindings,
+    store_bindings,
+)
+
+
+def resolve_bindings(storage: str, prefix: str = "") -> list[Binding]:
+    """What a surface pass resolves with: the raster's triangle ids and the storage mode's
+    textures it writes, the back layer's with ``prefix``."""
+    return [Binding(13, prefix + "tri_id", "tex_uint"), *store_bindings(storage, prefix)]
 
 
 class SurfacePass(ComputePass):
@@ -10,36 +24,40 @@ class SurfacePass(ComputePass):
     shader = "surface_pass.wgsl"
     stage = "surface"
     render_grid = True
+    prefix = ""  # of the layer's resources (frame.BACK for the back layer)
+    planes = ("position", "normal")
 
     def bindings(self, plan):
-        out = [FRAME_BINDING, *MESH_BINDINGS, *storage_bindings(plan.storage)]
+        out = [FRAME_BINDING, *MESH_BINDINGS]
+        if plan.resolve:
+            out += resolve_bindings(plan.storage, self.prefix)
+        else:
+            for b in storage_bindings(plan.storage):
+                mesh = b.resource in ("positions", "indices")
+                out.append(
+                    Binding(b.index, b.resource if mesh else self.prefix + b.resource, b.kind)
+                )
         out = list({b.index: b for b in out}.values())
         return [
             *out,
-            Binding(20, "position", "store_rgba32float"),
-            Binding(21, "normal", "store_rgba32float"),
+            Binding(20, self.planes[0], "store_rgba32float"),
+            Binding(21, self.planes[1], "store_rgba32float"),
         ]
 
     def defines(self, plan):
-        return {"STORAGE": plan.storage.replace("-", "_")}
+        mode = plan.storage.upper().replace("-", "_")
+        return {
+            "STORAGE": plan.storage.replace("-", "_"),
+            f"STORAGE_{mode}": 1,
+            "RESOLVE": int(plan.resolve),
+        }
 
 
 class BackSurfacePass(SurfacePass):
     """The back layer's plane per texel: its point and normal (facing the eye) from the
-    back layer's stored triangle, as the surface pass does for the front."""
+    back layer's stored triangle, as the surface pass does for the front (and, with
+    ``--store-pass resolve``, its storage from the back raster's ids)."""
 
     name = "back_surface"
-
-    def bindings(self, plan):
-        from ..frame import BACK
-
-        out = [FRAME_BINDING, *MESH_BINDINGS]
-        for b in storage_bindings(plan.storage):
-            res = b.resource if b.resource in ("positions", "indices") else BACK + b.resource
-            out.append(Binding(b.index, res, b.kind))
-        out = list({b.index: b for b in out}.values())
-        return [
-            *out,
-            Binding(20, "back_position", "store_rgba32float"),
-            Binding(21, "back_normal", "store_rgba32float"),
-        ]
+    prefix = "back_"  # frame.BACK
+    planes = ("back_position", "back_normal")

@@ -35,13 +35,14 @@ class TrianglePass(Pass):
         self._scene_data: dict[str, tuple] = {}  # buffer -> (geometry version, array)
 
     def targets(self, plan) -> list[tuple[str, str]]:
-        return targets(plan.storage, plan.smooth)
+        return targets(plan.raster_storage, plan.smooth)
 
     def bindings(self, plan):
         return [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
 
     def defines(self, plan):
-        mode = plan.storage.upper().replace("-", "_")
+        # what the fragment stage writes: with --store-pass resolve the ids alone
+        mode = plan.raster_storage.upper().replace("-", "_")
         return {
             "PRIMITIVE_INDEX": int(plan.primitive_index),
             f"STORAGE_{mode}": 1,
@@ -161,7 +162,7 @@ class BackTrianglePass(TrianglePass):
     def targets(self, plan) -> list[tuple[str, str]]:
         from ..frame import BACK
 
-        return [(BACK + name, fmt) for name, fmt in TARGETS[plan.storage]]
+        return [(BACK + name, fmt) for name, fmt in TARGETS[plan.raster_storage]]
 
     def bindings(self, plan):
         from .base import storage_bindings
@@ -175,7 +176,7 @@ class BackTrianglePass(TrianglePass):
             **super().defines(plan),
             "SMOOTH": 0,
             "BACK": 1,
-            "STORAGE": plan.storage.replace("-", "_"),
+            "STORAGE": plan.storage.replace("-", "_"),  # how it reads the front's ids
         }
 
     def prepare(self, r, plan) -> None:
@@ -225,15 +226,12 @@ class BackComputePass(BackTrianglePass):
 
     def bindings(self, plan):
         from ..frame import BACK
-        from .base import storage_bindings
+        from .base import storage_bindings, store_bindings
 
         out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
         out += storage_bindings(plan.storage)  # the front layer's triangle ids
         out += [*self.atomics(plan), BACK_BIG_LIST]
-        if plan.storage == "packed":
-            out.append(Binding(50, BACK + "tri_packed", "store_rgba32uint"))
-        if plan.storage == "float":
-            out += [Binding(50 + k, f"{BACK}tri_v{k}", "store_rgba32float") for k in range(3)]
+        out += store_bindings(plan.storage, BACK)
         if plan.storage != "packed":
             out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
         # the back planes too: the frame needs no back surface pass after this one

@@ -4,6 +4,7 @@
 // often lie off-screen). Round-to-nearest with 2^k - 1 levels is exact at 0 and 1
 // and unbiased (robustness.md, "Quantization to k bits"). The numpy mirror is
 // wgpu_psrao/packing.py.
+//! include "lib_frame.wgsl"
 //! include "lib_math.wgsl"
 //! include "lib_tri.wgsl"
 
@@ -59,4 +60,21 @@ fn ps_unpack_vertex(w: u32, box_min: vec3f, extent: vec3f, bits: vec3u) -> vec3f
     let qx = (w >> (bits.y + bits.z)) & ps_field_mask(bits.x);
     let u = vec3f(ps_dequantize(qx, bits.x), ps_dequantize(qy, bits.y), ps_dequantize(qz, bits.z));
     return box_min + extent * u;
+}
+
+// A texel's four words as the triangle they store, in the frame's box and bits (the
+// passes that pack a triangle in compute decode it as a later pass would load it).
+fn ps_unpack_triangle(w: vec4u) -> PsTri {
+    if (w.w == 0u) {
+        return ps_empty_tri();
+    }
+    let lo = ps_frame.box_min.xyz;
+    let ext = ps_frame.box_extent.xyz;
+    let bits = ps_frame.bits.xyz;
+    return PsTri(
+        ps_unpack_vertex(w.x, lo, ext, bits),
+        ps_unpack_vertex(w.y, lo, ext, bits),
+        ps_unpack_vertex(w.z, lo, ext, bits),
+        w.w,
+    );
 }

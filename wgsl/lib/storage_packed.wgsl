@@ -10,23 +10,6 @@ fn ps_load_triangle(texel: vec2i) -> PsTri {
     return ps_unpack_triangle(textureLoad(ps_tri_packed, texel, 0));
 }
 
-// A texel's four words as the triangle they store (the compute back pass decodes
-// what it has just packed, as a later pass would load it).
-fn ps_unpack_triangle(w: vec4u) -> PsTri {
-    if (w.w == 0u) {
-        return ps_empty_tri();
-    }
-    let lo = ps_frame.box_min.xyz;
-    let ext = ps_frame.box_extent.xyz;
-    let bits = ps_frame.bits.xyz;
-    return PsTri(
-        ps_unpack_vertex(w.x, lo, ext, bits),
-        ps_unpack_vertex(w.y, lo, ext, bits),
-        ps_unpack_vertex(w.z, lo, ext, bits),
-        w.w,
-    );
-}
-
 // The triangle id + 1 alone (0: empty), for marches that test a triangle once.
 fn ps_load_id(texel: vec2i) -> u32 {
     return textureLoad(ps_tri_packed, texel, 0).w;

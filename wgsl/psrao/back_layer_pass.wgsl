@@ -27,6 +27,7 @@
 //! include "lib_pack.wgsl"
 //! include "lib_surface.wgsl"
 //! include "storage_{STORAGE}.wgsl"
+//! include "lib_store.wgsl"
 
 // Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
 @group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
@@ -43,14 +44,7 @@
 // The big triangles: [0] their count (cleared before the pass), then their indices.
 @group(0) @binding(42) var<storage, read_write> ps_back_big: array<atomic<u32>>;
 
-//!if STORAGE_PACKED
-@group(0) @binding(50) var out_packed: texture_storage_2d<rgba32uint, write>;
-//!endif
-//!if STORAGE_FLOAT
-@group(0) @binding(50) var out_v0: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(51) var out_v1: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(52) var out_v2: texture_storage_2d<rgba32float, write>;
-//!endif
+// The storage mode's textures (lib_store.wgsl), and the id where it has one apart.
 //!if !STORAGE_PACKED
 @group(0) @binding(53) var out_id: texture_storage_2d<r32uint, write>;
 //!endif
@@ -273,27 +267,11 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
 //!else
     let won = atomicLoad(&ps_back_winner[gid.y * size.x + gid.x]);
 //!endif
-    // As the raster's cleared targets where no fragment was kept: all zero.
     var tri = ps_empty_tri();
     if (won != 0u) {
         tri = ps_mesh_triangle(~won);
     }
-//!if STORAGE_PACKED
-    var words = vec4u(0u);
-    if (won != 0u) {
-        words = ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
-    }
-    textureStore(out_packed, texel, words);
-    let stored = ps_unpack_triangle(words);
-//!else
-    let stored = tri;  // float32 vertices and the id: the mesh triangle itself
-//!endif
-//!if STORAGE_FLOAT
-    let one = select(0.0, 1.0, won != 0u);
-    textureStore(out_v0, texel, vec4f(tri.v0, one));
-    textureStore(out_v1, texel, vec4f(tri.v1, one));
-    textureStore(out_v2, texel, vec4f(tri.v2, one));
-//!endif
+    let stored = ps_store_triangle(texel, tri);
 //!if !STORAGE_PACKED
     textureStore(out_id, texel, vec4u(tri.id));
 //!endif

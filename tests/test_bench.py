@@ -46,6 +46,27 @@ def test_configs_cover_the_grid():
     assert min(full.triangle_counts) <= 1_000 and max(full.triangle_counts) >= 1_000_000
 
 
+def test_configs_run_interleaved_so_drift_falls_on_every_method():
+    for cfgs in (bench.configs(bench.FULL), bench.density_configs(bench.FULL)):
+        labels = list(dict.fromkeys(c.label for c in cfgs))
+        assert len(labels) >= 7
+        # each quarter of the run times configurations of every method label (the
+        # density sweep, one or two per label, as a whole) ...
+        n = len(cfgs)
+        parts = 4 if len(cfgs) > 100 else 1
+        for q in range(parts):
+            assert {c.label for c in cfgs[q * n // parts : (q + 1) * n // parts]} == set(labels)
+        # ... each label's own in their order: fewest samples, then steps, first
+        for label in labels:
+            own = [(c.samples, c.steps) for c in cfgs if c.label == label]
+            assert own == sorted(own), label
+    # the order of a method-major list is what interleaved() changes, not its contents
+    a = bench.Config("gtao", "triangle-id", (11, 11, 10), 1, 4)
+    b = bench.Config("gtao", "triangle-id", (11, 11, 10), 2, 4)
+    c = bench.Config("ssao", "triangle-id", (11, 11, 10), 1, 4)
+    assert bench.interleaved([a, b, c]) == [a, c, b]
+
+
 @pytest.mark.parametrize("grid", ["full", "quick", "tiny"])
 def test_march_is_a_grid_dimension(grid):
     g = bench.GRIDS[grid]

@@ -38,6 +38,7 @@ from .grid import (
     Config,
     Grid,
     configs,
+    interleaved,
     uses_steps,
 )
 from .report import (
@@ -93,6 +94,7 @@ __all__ = [
     "density_configs",
     "errors",
     "front_check",
+    "interleaved",
     "measure",
     "pareto",
     "reference",

@@ -161,8 +161,27 @@ def storage_of(key: str) -> tuple[str, tuple[int, int, int]]:
     return key, (11, 11, 10)
 
 
+def interleaved(cfgs: list[Config]) -> list[Config]:
+    """``cfgs`` in the order they are run: each method label's own configurations in
+    their order (fewest samples and steps first), the labels' spread evenly over the
+    run (by each configuration's place within its label). A CPU adapter's speed drifts
+    by tens of percent over a long run; run method after method and one method's
+    frames are timed in a slower minute than another's. Interleaved, the
+    configurations that compete at one time budget are timed close together."""
+    groups: dict[str, list[Config]] = {}
+    for c in cfgs:
+        groups.setdefault(c.label, []).append(c)
+    keyed = [
+        ((i + 0.5) / len(group), k, c)
+        for k, group in enumerate(groups.values())
+        for i, c in enumerate(group)
+    ]
+    return [c for _, _, c in sorted(keyed, key=lambda t: (t[0], t[1]))]
+
+
 def configs(grid: Grid) -> list[Config]:
-    """Every configuration of one scene and resolution (steps only where a method reads them).
+    """Every configuration of one scene and resolution (steps only where a method reads
+    them), in the order they are run (interleaved).
 
     psrao runs once per march of ``grid.marches``: linear over ``grid.storages`` x
     ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``;
@@ -190,4 +209,4 @@ def configs(grid: Grid) -> list[Config]:
                 for samples in grid.samples:
                     for st in steps:
                         out.append(Config(method, storage, bits, samples, st, march, layers))
-    return out
+    return interleaved(out)

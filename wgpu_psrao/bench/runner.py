@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .grid import PACKED_BITS, Config, Grid, configs, storage_of, uses_steps
+from .grid import PACKED_BITS, Config, Grid, configs, interleaved, storage_of, uses_steps
 from .scenes import bowl_rings, bowl_scene, scene_path, terrain_scene
 
 
@@ -359,7 +359,8 @@ def run_cost_check(grid: Grid, report: Report, bar, done: list, total: int, log)
 
 def density_configs(grid: Grid) -> list[Config]:
     """The density sweep's configurations at ``grid.density_samples`` directions: psrao in
-    each march and ``grid.density_storages``, every peer of ``grid.methods``."""
+    each march and ``grid.density_storages``, every peer of ``grid.methods``; in the
+    order they are run (interleaved)."""
     out, n = [], grid.density_samples
     for method in grid.methods:
         if method == "psrao":
@@ -371,7 +372,7 @@ def density_configs(grid: Grid) -> list[Config]:
         else:
             steps = grid.density_steps if uses_steps(method) else grid.density_steps[:1]
             out += [Config(method, "triangle-id", (11, 11, 10), n, st) for st in steps]
-    return out
+    return interleaved(out)
 
 
 def run_density_sweep(grid: Grid, report: Report, bar, done: list, total: int, log) -> None:

@@ -74,7 +74,7 @@ def test_march_is_a_grid_dimension(grid):
     cfgs = bench.configs(g)
     for c in cfgs:
         # the label names the march: psrao/* is the thesis' linear march, psrao-h/* the new one
-        back = "+back" if c.layers == 2 else ""
+        back = {1: "", 2: "+back", 3: "+peel"}[c.layers]
         if c.method != "psrao":
             assert c.march == "linear" and c.march_column == "" and "/" not in c.label
             assert c.layers == 1
@@ -86,6 +86,10 @@ def test_march_is_a_grid_dimension(grid):
     two = [c for c in cfgs if c.layers == 2]
     assert {c.march for c in two} == set(bench.MARCHES)
     assert {c.label.split("/")[1] for c in two} == set(g.back_storages)
+    # and the peel layer: the linear march over the peel storages
+    three = [c for c in cfgs if c.layers == 3]
+    assert {c.march for c in three} == {"linear"}
+    assert {c.label.split("/")[1] for c in three} == set(g.peel_storages)
     hier = [c for c in cfgs if c.march == "hierarchical" and c.layers == 1]
     assert {(c.samples, c.steps) for c in hier} == {(n, k) for n in g.samples for k in g.caps}
     assert {c.label.split("/")[1] for c in hier} == set(g.hierarchical_storages)
@@ -297,11 +301,15 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert 0 < int(r["pixels"]) <= int(r["width"]) * int(r["height"])
         assert int(r["frames"]) >= 5
         # the march column agrees with the label
-        family = r["method"].split("/")[0].removesuffix("+back") + "/" if "/" in r["method"] else ""
+        head = r["method"].split("/")[0]
+        family = (
+            head.removesuffix("+back").removesuffix("+peel") + "/" if "/" in r["method"] else ""
+        )
         want = {"psrao/": "linear", "psrao-h/": "hierarchical"}.get(family, "")
         assert r["march"] == want, r
         # and the layers column the back layer's suffix
-        assert r["layers"] == ("" if not want else "2" if "+back/" in r["method"] else "1"), r
+        layers = "3" if "+peel/" in r["method"] else "2" if "+back/" in r["method"] else "1"
+        assert r["layers"] == ("" if not want else layers), r
     hier = [r for r in rows if r["march"] == "hierarchical"]
     assert hier and {int(r["steps"]) for r in hier} == set(grid.caps)
 
@@ -440,7 +448,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     for h in hidden:  # the median of the rounds, inside their range
         lo, hi = h["ao_range_ms"]
         assert h["rounds"] == bench.runner.HIDDEN_ROUNDS and lo <= h["ao_ms"] <= hi
-    assert "## What the guard band and the back layer cost" in table
+    assert "## What the guard band and the layers behind the front cost" in table
     # issue 11's check on thin: two layers no worse than one by more than 0.002
     halo = checks["layers"]["thin_no_halo"]
     # each run against its one-layer twin: the same configuration and blur half-width

@@ -347,8 +347,11 @@ def test_compute_back_pass_is_the_same_with_and_without_64_bit_atomics():
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
 
 
-def ball_render(back_pass, scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", march="linear"):
-    """ball_on_floor with two layers, scaled and shifted: (AO, mask, back triangle ids)."""
+def ball_render(
+    back_pass, scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", march="linear", layers=2
+):
+    """ball_on_floor with two layers (or three), scaled and shifted: (AO, mask, back
+    triangle ids, with three layers the peel layer's after them)."""
     base = ball_on_floor()
     sh = np.asarray(shift)
     meshes = [Mesh(m.name, m.positions * scale + sh, m.indices) for m in base.meshes]
@@ -368,13 +371,15 @@ def ball_render(back_pass, scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", ma
         blur=False,
         storage=storage,
         march=march,
-        layers=2,
+        layers=layers,
         back_pass=back_pass,
         guard_band=0,
     )
     r = Renderer(Scene(cam, meshes, source="<ball on floor>"), s)
     r.render(outputs=("ao", "surface"))
     ids = r.read_texture("back_tri_id")
+    if layers == 3:
+        ids = np.stack([ids, r.read_texture("peel_tri_id")])
     return r.ao().astype(np.float64), r.surface()[0], ids
 
 

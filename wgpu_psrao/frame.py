@@ -53,6 +53,7 @@ TEXTURES = {
     "back_tri_id": "r32uint",
     "back_position": "rgba32float",
     "back_normal": "rgba32float",
+    "peel_tri_id": "r32uint",
     "hiz": "rg32float",
     "hiz_patch": "rgba32float",
     "ao": "r32float",
@@ -116,7 +117,12 @@ class FramePlan:
     @property
     def back(self) -> bool:
         """The frame holds the back layer: psrao with two layers reads it."""
-        return self.ao and self.method == "psrao" and self.layers == 2
+        return self.ao and self.method == "psrao" and self.layers >= 2
+
+    @property
+    def peel(self) -> bool:
+        """The frame holds the peel layer: psrao with three layers (the linear march)."""
+        return self.ao and self.method == "psrao" and self.layers == 3
 
     @property
     def hiz(self) -> bool:
@@ -128,6 +134,8 @@ class FramePlan:
         if self.back:
             # the compute back pass writes the back planes itself (its resolve)
             names += ["back"] if self.back_pass == "compute" else ["back", "back_surface"]
+        if self.peel:
+            names.append("peel")
         if self.hiz:
             names.append("hiz")
         if self.ao:
@@ -143,7 +151,7 @@ class FramePlan:
     def buffers(self) -> list[str]:
         """The FRAME_BUFFERS this plan's passes use: the compute back pass's atomics
         (one 64-bit word per pixel, or two 32-bit ones) and its big-triangle list."""
-        if not (self.back and self.back_pass == "compute"):
+        if not ((self.back and self.back_pass == "compute") or self.peel):
             return []
         words = ["back_key"] if self.atomic64 else ["back_depth_bits", "back_winner"]
         return [*words, "back_big"]
@@ -163,6 +171,8 @@ class FramePlan:
             else:
                 names += [BACK + n for n in stored]
             names += ["back_position", "back_normal"]
+        if self.peel:
+            names.append("peel_tri_id")
         if self.hiz:
             names += ["hiz", "hiz_patch"]
         if self.ao:
@@ -193,6 +203,7 @@ def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
     return {
         "surface": ("position", "normal", *resolved),
         "back_surface": (*BACK_PLANES, *(BACK + n for n in resolved)),
+        "peel": ("peel_tri_id",),
         "hiz": ("hiz", "hiz_patch"),
         "ao": ("ao", "ao_iterations"),
         "accumulate": ("ao_sum", "ao_mean"),
@@ -232,12 +243,18 @@ def make_plan(
             '--march hierarchical and the effect "ao"',
         )
     if view == "back_depth" and not (
-        "ao" in effects and settings.method == "psrao" and settings.layers == 2
+        "ao" in effects and settings.method == "psrao" and settings.layers >= 2
     ):
         raise culprit(
             Settings.flag_of("view"),
-            "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 "
+            "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 or 3 "
             'and the effect "ao"',
+        )
+    if settings.layers == 3 and settings.method == "psrao" and settings.march != "linear":
+        raise culprit(
+            Settings.flag_of("layers"),
+            "3 (the peel layer) needs --march linear: the hierarchical march's pyramid "
+            "skips what lies behind the back layer",
         )
     wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations", "back_depth"))
     ao = "ao" in effects and wants_ao

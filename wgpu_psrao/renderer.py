@@ -52,6 +52,7 @@ from .passes import (
     CompositePass,
     HizPass,
     Pass,
+    PeelPass,
     SurfacePass,
     TrianglePass,
 )
@@ -130,6 +131,7 @@ class Renderer:
                 SurfacePass(),
                 BackTrianglePass(),
                 BackSurfacePass(),
+                PeelPass(),
                 HizPass(),
                 AccumulatePass(),
                 BlurPass(0),

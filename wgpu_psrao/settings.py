@@ -130,13 +130,15 @@ class Settings:
     layers: int = setting(
         1,
         lo=1,
-        hi=2,
+        hi=3,
         units="layers",
         stage="triangle",
         shader=True,
         help="psrao's scene layers: 1 = the front surface (the thesis); 2 adds the nearest "
         "back face behind it where both belong to one closed mesh, so each texel holds the "
-        "solid between them and a ray that enters it is occluded (docs/march.md)",
+        "solid between them and a ray that enters it is occluded; 3 (linear march) adds "
+        "the nearest triangle of any mesh behind that solid, tested exactly where a ray "
+        "passes behind it (docs/march.md)",
     )
     back_pass: str = setting(
         "auto",

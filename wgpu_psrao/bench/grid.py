@@ -21,6 +21,9 @@ MARCHES = ("linear", "hierarchical")
 MARCH_PREFIX = {"linear": "psrao", "hierarchical": "psrao-h"}
 #: and with the back layer (``--layers 2``): ``psrao+back/packed32``, ``psrao-h+back/packed32``
 BACK_SUFFIX = "+back"
+#: and with the peel layer too (``--layers 3``, the linear march): ``psrao+peel/packed32``
+PEEL_SUFFIX = "+peel"
+LAYER_SUFFIX = {1: "", 2: BACK_SUFFIX, 3: PEEL_SUFFIX}
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,8 @@ class Grid:
     hierarchical_storages: tuple[str, ...] = ("packed32", "float", "triangle-id")
     # psrao with the back layer (--layers 2), both marches, over these storages
     back_storages: tuple[str, ...] = ("packed32", "float")
+    # psrao with the peel layer too (--layers 3, the linear march), over these storages
+    peel_storages: tuple[str, ...] = ("packed32", "float")
     # the blur half-widths each configuration's AO is blurred with again, besides its
     # scene's own (no method's best is one half-width: docs/bench.md, "Known limits")
     blur_radii: tuple[int, ...] = ()
@@ -83,6 +88,7 @@ QUICK = Grid(
     caps=(16, 64),
     hierarchical_storages=("packed32", "float"),
     back_storages=("packed32",),
+    peel_storages=("packed32",),
     blur_radii=(2,),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
@@ -102,6 +108,7 @@ TINY = Grid(
     caps=(8,),
     hierarchical_storages=("packed32",),
     back_storages=("packed32",),
+    peel_storages=("packed32",),
     blur_radii=(2,),
     sweep_samples=4,
     sweep_steps=4,
@@ -131,13 +138,13 @@ class Config:
     samples: int
     steps: int
     march: str = "linear"  # psrao's march; the peers do not march
-    layers: int = 1  # psrao's scene layers (2: the back layer)
+    layers: int = 1  # psrao's scene layers (2: the back layer, 3: and the peel layer)
 
     @property
     def label(self) -> str:
         if self.method != "psrao":
             return self.method
-        prefix = MARCH_PREFIX[self.march] + (BACK_SUFFIX if self.layers == 2 else "")
+        prefix = MARCH_PREFIX[self.march] + LAYER_SUFFIX[self.layers]
         if self.storage == "packed":
             return f"{prefix}/packed{sum(self.bits)}"
         return f"{prefix}/{self.storage}"
@@ -185,7 +192,8 @@ def configs(grid: Grid) -> list[Config]:
 
     psrao runs once per march of ``grid.marches``: linear over ``grid.storages`` x
     ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``;
-    and each march again with the back layer over ``grid.back_storages``.
+    and each march again with the back layer over ``grid.back_storages``, and the
+    linear one with the peel layer too over ``grid.peel_storages``.
     """
     out = []
     for method in grid.methods:
@@ -199,6 +207,8 @@ def configs(grid: Grid) -> list[Config]:
                 plans.append(("linear", grid.back_storages, grid.steps, 2))
             if "hierarchical" in grid.marches and grid.back_storages:
                 plans.append(("hierarchical", grid.back_storages, grid.caps, 2))
+            if "linear" in grid.marches and grid.peel_storages:
+                plans.append(("linear", grid.peel_storages, grid.steps, 3))
         else:
             # exact G-buffer at the cheapest storage
             steps = grid.steps if uses_steps(method) else (grid.steps[0],)

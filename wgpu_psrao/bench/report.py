@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..settings import Settings
-from .grid import BACK_SUFFIX, MARCH_PREFIX
+from .grid import BACK_SUFFIX, MARCH_PREFIX, PEEL_SUFFIX
 
 THRESHOLDS = (0.05, 0.02)
 
@@ -101,15 +101,17 @@ HIER = MARCH_PREFIX["hierarchical"] + "/"
 LINEAR = MARCH_PREFIX["linear"] + "/"
 HIER_BACK = MARCH_PREFIX["hierarchical"] + BACK_SUFFIX + "/"
 LINEAR_BACK = MARCH_PREFIX["linear"] + BACK_SUFFIX + "/"
+LINEAR_PEEL = MARCH_PREFIX["linear"] + PEEL_SUFFIX + "/"
 EVERY_BUDGET = "at or below at every budget"
 MARCH_NAMES = {
     LINEAR: "linear",
     HIER: "hierarchical",
     LINEAR_BACK: "linear, 2 layers",
     HIER_BACK: "hierarchical, 2 layers",
+    LINEAR_PEEL: "linear, 3 layers",
 }
 #: psrao's families in the tables: each march, with one layer and with two
-FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK)
+FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK, LINEAR_PEEL)
 
 
 def is_ours(method: str) -> bool:
@@ -396,6 +398,11 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
     ours, gtao = two(sel), [r for r in sel if r["method"] == "gtao"]
     if ours and gtao:
         out["default_half_gtao"] = front_check(ours, gtao, 0.5)
+    # the same with the peel layer too (--layers 3), and with either
+    peel = family(sel, LINEAR_PEEL)
+    if peel and gtao:
+        out["default_half_gtao_peel"] = front_check(peel, gtao, 0.5)
+        out["default_half_gtao_either"] = front_check(ours + peel, gtao, 0.5)
     # thin: each two-layer configuration against the same one with one layer
     sel = by_scene.get("thin", [])
     single = {(r["method"], describe(r)): r for r in sel}
@@ -459,22 +466,22 @@ def cost_check(rows: list[dict]) -> dict | None:
 
 
 def hidden_markdown(rows: list[dict]) -> list[str]:
-    """What the guard band and the back layer cost, per scene (issue 11)."""
+    """What the guard band and the layers behind the front cost, per scene (issue 11)."""
     if not rows:
         return []
     lines = [
-        "## What the guard band and the back layer cost",
+        "## What the guard band and the layers behind the front cost",
         "",
         "psrao, linear march, packed32, per scene at the table's resolution; guard band "
         "in texels per side. "
         + (
-            f"The three variants are measured in turn, {rows[0]['rounds']} times: each time "
+            f"The variants are measured in turn, {rows[0]['rounds']} times: each time "
             "is the median of the rounds' medians of frames, [min .. max] over the rounds."
             if "rounds" in rows[0]
             else "Each time is the median of the timed frames (one round)."
         ),
         "",
-        "| scene | variant | guard band | triangle ms | back + back_surface ms | AO ms "
+        "| scene | variant | guard band | triangle ms | back, back_surface, peel ms | AO ms "
         "| sum of passes ms | GPU memory MiB |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
@@ -584,6 +591,13 @@ def layers_markdown(c: dict) -> list[str]:
     if "default_half_gtao" in c:
         v = c["default_half_gtao"]["verdict"]
         lines += [f"default, at most 0.5x GTAO's MAE at equal time: {v}.", ""]
+    if "default_half_gtao_peel" in c:
+        v = c["default_half_gtao_peel"]["verdict"]
+        e = c["default_half_gtao_either"]["verdict"]
+        lines += [
+            f"default, the same with three layers (the linear march): {v}; with two or three: {e}.",
+            "",
+        ]
     if "thin_no_halo" in c:
         t, w = c["thin_no_halo"], c["thin_no_halo"]["worst"]
         lines += [
@@ -622,6 +636,7 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
     storages = sorted({r["method"].split("/", 1)[1] for r in rows if is_ours(r["method"])})
     marches = [MARCH_NAMES[p] for p in (LINEAR, HIER) if family(rows, p)]
     back = ", each also with the back layer" if family(rows, LINEAR_BACK) else ""
+    back += " (the linear one also with the peel layer)" if family(rows, LINEAR_PEEL) else ""
     present = [m for m in PEER_NAMES if any(r["method"] == m for r in rows)]
     names = [
         "a BVH ray tracer on the GPU (RTAO)" if m == RAY_TRACER else PEER_NAMES[m] for m in present
@@ -836,15 +851,20 @@ def _save(plt, fig, path: Path) -> None:
 def _colors(plt, methods: list[str]) -> dict:
     """One colour per method, shared by the two marches of one psrao storage."""
     cmap = plt.get_cmap("tab10")
-    base = {m: m.replace(HIER, LINEAR).replace(BACK_SUFFIX, "") for m in methods}
+    base = {
+        m: m.replace(HIER, LINEAR).replace(BACK_SUFFIX, "").replace(PEEL_SUFFIX, "")
+        for m in methods
+    }
     index = {b: i for i, b in enumerate(dict.fromkeys(base.values()))}
     return {m: cmap(index[base[m]] % 10) for m in methods}
 
 
 def _style(method: str) -> dict:
     """Hierarchical psrao dashed, so the two marches of one storage read as a pair; the
-    back layer thicker."""
+    back layer thicker, the peel layer dotted."""
     style = {"ls": "--"} if method.startswith((HIER, HIER_BACK)) else {}
+    if PEEL_SUFFIX in method:
+        return {"ls": ":", "lw": 2.6}
     return {**style, "lw": 2.6} if BACK_SUFFIX in method else style
 
 

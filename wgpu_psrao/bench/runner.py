@@ -90,6 +90,12 @@ def timed_frames(renderer, settings, frames: int, outputs=("ao",), stage=None) -
     }
 
 
+def hidden_layers_ms(passes: dict) -> float:
+    """runs.csv ``back_ms``: the passes of the layers behind the front one (the back
+    layer's and its surface pass; with three layers the peel pass too)."""
+    return sum(passes.get(p, 0.0) for p in ("back", "back_surface", "peel"))
+
+
 def settings_of(base, cfg: Config, width: int, height: int):
     return base.replace(
         width=width,
@@ -138,7 +144,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "surface_ms": p.get("surface", 0.0),
         "ao_ms": p.get("ao", 0.0),
         "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0),
-        "back_ms": p.get("back", 0.0) + p.get("back_surface", 0.0),
+        "back_ms": hidden_layers_ms(p),
         "hiz_ms": p.get("hiz", 0.0),
         "guard_band": renderer.guard_band(settings),
         "gpu_memory_bytes": renderer.res.total_bytes(),
@@ -206,7 +212,12 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
 
 
 # what the hidden-geometry additions cost per scene: (label, layers, guard band)
-HIDDEN_VARIANTS = (("one layer, no guard band", 1, 0), ("one layer", 1, -1), ("two layers", 2, -1))
+HIDDEN_VARIANTS = (
+    ("one layer, no guard band", 1, 0),
+    ("one layer", 1, -1),
+    ("two layers", 2, -1),
+    ("three layers", 3, -1),
+)
 
 
 # rounds of the hidden-geometry costs: the variants measured in turn, so a change of the
@@ -242,7 +253,7 @@ def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int
             p = t["passes"]
             got = {
                 "triangle_ms": p.get("triangle", 0.0),
-                "back_ms": p.get("back", 0.0) + p.get("back_surface", 0.0),
+                "back_ms": hidden_layers_ms(p),
                 "ao_ms": p.get("ao", 0.0),
                 "sum_pass_ms": t["sum_pass_ms"],
             }

@@ -30,7 +30,7 @@ from .occlusion import AoPass
 from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass, VbaoPass
 from .rtao import RtaoPass
 from .surface import BackSurfacePass, SurfacePass
-from .triangle import BackComputePass, BackTrianglePass, TrianglePass
+from .triangle import BackComputePass, BackTrianglePass, PeelPass, TrianglePass
 
 # The AO pass of each method (settings.METHODS); every one reads the same first
 # passes (triangle, surface) and writes the "ao" texture.
@@ -56,6 +56,7 @@ __all__ = [
     "CompositePass",
     "HizPass",
     "Pass",
+    "PeelPass",
     "SurfacePass",
     "TrianglePass",
     "storage_bindings",

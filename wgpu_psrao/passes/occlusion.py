@@ -13,6 +13,7 @@ from .base import (
     AO_IO_BINDINGS,
     FRAME_BINDING,
     FRAME_COUNTS_BINDING,
+    MESH_BINDINGS,
     Binding,
     ComputePass,
     storage_bindings,
@@ -34,6 +35,10 @@ BACK_BINDINGS = [
 ]
 
 
+# the peel layer's triangle ids (--layers 3), tested against the mesh buffers
+PEEL_BINDING = Binding(24, "peel_tri_id", "tex_uint")
+
+
 class AoPass(ComputePass):
     name = "ao"
     shader = "ao_pass.wgsl"
@@ -52,6 +57,9 @@ class AoPass(ComputePass):
         ]
         if plan.back:
             out += BACK_BINDINGS
+        if plan.peel:
+            out += [*MESH_BINDINGS, PEEL_BINDING]
+            out = list({b.index: b for b in out}.values())
         if plan.hiz:
             out += HIZ_BINDINGS
             if plan.view == "iterations":
@@ -60,6 +68,8 @@ class AoPass(ComputePass):
 
     def defines(self, plan):
         d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
+        if plan.peel:
+            d["PEEL"] = 1
         if plan.hiz:
             d["ITERATIONS"] = int(plan.view == "iterations")
         return d

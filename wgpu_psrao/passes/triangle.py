@@ -310,3 +310,30 @@ class BackComputePass(BackTrianglePass):
         w, h = plan.render_size
         cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
         cp.end()
+
+
+class PeelPass(BackComputePass):
+    """The peel layer (``--layers 3``): per pixel the nearest triangle of any mesh, either
+    face, behind the pixel's solid (behind the back plane, else the front depth),
+    found as the compute back pass finds the back layer and stored as its id alone
+    (wgsl/psrao/back_layer_pass.wgsl with PEEL). It reuses the back pass's per-pixel
+    atomics: the back layer is resolved into its textures before this pass runs."""
+
+    name = "peel"
+
+    def cull_mode(self) -> str | None:
+        return "none"  # every triangle is a candidate
+
+    def bindings(self, plan):
+        from ..frame import BACK
+        from .base import storage_bindings
+
+        back_ids = BACK + ("tri_packed" if plan.storage == "packed" else "tri_id")
+        out = [FRAME_BINDING, *MESH_BINDINGS, FRONT_DEPTH_BINDING]
+        out += storage_bindings(plan.storage)  # the front layer's triangle ids
+        out += [Binding(22, "back_position", "tex_float"), Binding(24, back_ids, "tex_uint")]
+        out += [*self.atomics(plan), BACK_BIG_LIST, Binding(53, "peel_tri_id", "store_r32uint")]
+        return list({b.index: b for b in out}.values())
+
+    def defines(self, plan):
+        return {**super().defines(plan), "PEEL": 1}

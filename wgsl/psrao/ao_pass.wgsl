@@ -13,6 +13,13 @@
 //!if LAYERS
 //! include "lib_layers.wgsl"
 //!endif
+//!if PEEL
+//! include "lib_mesh.wgsl"
+
+// The peel layer (--layers 3): per texel the id + 1 of the nearest triangle behind
+// its solid (back_layer_pass.wgsl, PEEL), 0: none.
+@group(0) @binding(24) var in_peel_id: texture_2d<u32>;
+//!endif
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -56,6 +63,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let n_steps = min(steps, u32(ceil(len_px)) + 1u);
         let jitter = ps_unit(ps_pcg(h + j * 0x68bc21ebu));
         var last_id = own_id;
+//!if PEEL
+        var last_peel = own_id;
+//!endif
         // With two layers this is a while-while loop (as the hierarchical march,
         // ao_hiz_pass.wgsl): the inner loop runs the steps until one's ray point lies
         // behind the front plane of its texel's triangle; the back-layer test of that
@@ -109,6 +119,20 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                     occlusion += ps_hit_weight(t_x, r);  // inside the texel's solid
                     break;
                 }
+//!if PEEL
+                // Behind the texel's solid: what lies behind it there (the peel
+                // layer), tested exactly against the mesh.
+                let peel = textureLoad(in_peel_id, at, 0).x;
+                if (peel != 0u && peel != last_peel && peel != own_id) {
+                    last_peel = peel;
+                    let hidden = ps_mesh_triangle(peel - 1u);
+                    let t = ps_intersect_triangle(o, w, hidden.v0, hidden.v1, hidden.v2, r);
+                    if (t > 0.0) {
+                        occlusion += ps_hit_weight(t, r);
+                        break;
+                    }
+                }
+//!endif
                 k++;
                 if (tri.id != last_id) {  // not empty and not our own: checked above
                     last_id = tri.id;

@@ -44,6 +44,38 @@
 // The big triangles: [0] their count (cleared before the pass), then their indices.
 @group(0) @binding(42) var<storage, read_write> ps_back_big: array<atomic<u32>>;
 
+//!if PEEL
+// The peel layer (--layers 3, PEEL): per pixel the nearest triangle of any mesh,
+// either face, behind the pixel's solid: behind the back layer's plane (its
+// point, w = 1) where there is one, else behind the front depth. Not the front
+// or the back triangle (the back plane's depth at the centre is the stored
+// triangle's, rounded or quantized). Stored as its id (+ 1): the march tests it
+// exactly, against the mesh, so a poor choice can only miss an occluder, never
+// add one.
+@group(0) @binding(22) var in_back_position: texture_2d<f32>;
+@group(0) @binding(24) var in_back_ids: texture_2d<u32>;
+@group(0) @binding(53) var out_peel_id: texture_storage_2d<r32uint, write>;
+
+// Where the pixel's solid ends along its centre ray, as a reverse-Z depth (smaller:
+// farther): the back plane's point projected, else the front layer's depth.
+fn solid_end(texel: vec2i) -> f32 {
+    let bp = textureLoad(in_back_position, texel, 0);
+    if (bp.w != 0.0) {
+        let c = ps_frame.view_proj * vec4f(bp.xyz, 1.0);
+        return c.z / c.w;
+    }
+    return textureLoad(ps_front_depth, texel, 0);
+}
+
+fn back_id(texel: vec2i) -> u32 {
+    let v = textureLoad(in_back_ids, texel, 0);
+//!if STORAGE_PACKED
+    return v.w;
+//!else
+    return v.x;
+//!endif
+}
+//!else
 // The storage mode's textures (lib_store.wgsl), and the id where it has one apart.
 //!if !STORAGE_PACKED
 @group(0) @binding(53) var out_id: texture_storage_2d<r32uint, write>;
@@ -52,6 +84,7 @@
 // raster back pass (lib_surface.wgsl), from the triangle as stored.
 @group(0) @binding(54) var out_back_position: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(55) var out_back_normal: texture_storage_2d<rgba32float, write>;
+//!endif
 
 const PHASE_DEPTH: u32 = 0u;
 const PHASE_WINNER: u32 = 1u;
@@ -87,9 +120,15 @@ fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, pha
     let area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
     // The raster's front_facing with y down; the layer keeps the mesh's back faces
     // in its own winding (the fragment stage's front_facing == flipped).
+//!if PEEL
+    if (!(area != 0.0)) {
+        return;  // either face
+    }
+//!else
     if (!(area != 0.0) || (area < 0.0) != flipped) {
         return;
     }
+//!endif
     // Pixel centres x + 0.5 in [min, max]: most small triangles hold none.
     let lo = max(ceil(min(p0.xy, min(p1.xy, p2.xy)) - 0.5), vec2f(0.0));
     let hi = min(floor(max(p0.xy, max(p1.xy, p2.xy)) - 0.5), size - 1.0);
@@ -115,6 +154,11 @@ fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, pha
             // Depth is affine in screen space (as the raster interpolates it).
             let z = (e0 * p0.z + e1 * p1.z + e2 * p2.z) * inv;
             let texel = vec2i(x, y);
+//!if PEEL
+            if (!(z >= 0.0 && z < solid_end(texel)) || t + 1u == ps_load_id(texel) || t + 1u == back_id(texel)) {
+                continue;
+            }
+//!else
             // reverse-Z: behind is smaller; the front face itself is equal
             if (!(z >= 0.0 && z < textureLoad(ps_front_depth, texel, 0))) {
                 continue;
@@ -123,6 +167,7 @@ fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, pha
             if (front == 0u || (ps_tri_solid[front - 1u] >> 1u) != mesh) {
                 continue;
             }
+//!endif
             let i = u32(y) * ps_frame.size.x + u32(x);
 //!if ATOMIC64
             atomicMax(&ps_back_key[i], (u64(bitcast<u32>(z)) << 32u) | u64(~t));
@@ -162,12 +207,17 @@ fn triangle(t: u32, phase: u32, walk: Walk) {
     if (3u * t + 2u >= arrayLength(&ps_indices)) {
         return;
     }
+//!if PEEL
+    let mesh = 0u;  // any mesh, either face
+    let flipped = false;
+//!else
     let code = ps_tri_solid[t];
     if (code == 0u) {
         return;  // an open mesh has no back layer
     }
     let mesh = code >> 1u;
     let flipped = (code & 1u) == 1u;
+//!endif
     let c0 = ps_frame.view_proj * vec4f(ps_mesh_vertex(ps_indices[3u * t]), 1.0);
     let c1 = ps_frame.view_proj * vec4f(ps_mesh_vertex(ps_indices[3u * t + 1u]), 1.0);
     let c2 = ps_frame.view_proj * vec4f(ps_mesh_vertex(ps_indices[3u * t + 2u]), 1.0);
@@ -267,6 +317,9 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
 //!else
     let won = atomicLoad(&ps_back_winner[gid.y * size.x + gid.x]);
 //!endif
+//!if PEEL
+    textureStore(out_peel_id, texel, vec4u(select(0u, ~won + 1u, won != 0u)));
+//!else
     var tri = ps_empty_tri();
     if (won != 0u) {
         tri = ps_mesh_triangle(~won);
@@ -278,4 +331,5 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
     let plane = ps_surface(stored, gid.xy);
     textureStore(out_back_position, texel, plane.position);
     textureStore(out_back_normal, texel, plane.normal);
+//!endif
 }

@@ -1,5 +1,5 @@
 """The peel layer (``--layers 3``): per texel the nearest triangle behind its solid,
-tested exactly by the linear march where a ray passes behind that solid."""
+tested exactly by both marches where a ray passes behind that solid."""
 
 from __future__ import annotations
 
@@ -17,13 +17,17 @@ pytestmark = gpu
 SMALL = Settings(width=96, height=72, samples=16, storage="float", blur=False, guard_band=0)
 
 
-def test_peel_layer_only_adds_exact_hits():
+@pytest.mark.parametrize("march", ["linear", "hierarchical"])
+def test_peel_layer_only_adds_exact_hits(march):
     # three layers march as two and test one more real triangle behind the solids: no
     # pixel gets lighter, and the default scene's hidden steps and floor darken some
-    r = Renderer(load_scene(), SMALL)
-    two = r.render(settings=SMALL.replace(layers=2), outputs=("ao",))
+    # (the hierarchical march visits more texels, its far bounds reaching the peel
+    # triangles: a cap it cannot reach, so no direction is cut short)
+    s = SMALL.replace(march=march, steps=1024)
+    r = Renderer(load_scene(), s)
+    two = r.render(settings=s.replace(layers=2), outputs=("ao",))
     ao2 = r.ao().copy()
-    three = r.render(settings=SMALL.replace(layers=3), outputs=("ao",))
+    three = r.render(settings=s.replace(layers=3), outputs=("ao",))
     ao3 = r.ao()
     assert "peel" in three.passes and "peel" not in two.passes
     assert np.all(ao3 <= ao2)
@@ -68,12 +72,14 @@ def test_peel_layer_lies_behind_the_solid_and_covers_the_pixel(back_pass):
     assert np.logical_and.reduce(inside).mean() > 0.98
 
 
-def test_peel_layer_finds_what_solids_hide_from_the_view():
+@pytest.mark.parametrize("march", ["linear", "hierarchical"])
+def test_peel_layer_finds_what_solids_hide_from_the_view(march):
     # the default scene: the step behind the box, the floor and the wall behind the
     # sphere occlude points the front and back layers leave open (too open by +0.004
     # at 192x144 with 128 directions; three layers +0.0008, MAE 0.0083 -> 0.0055; here,
     # without a guard band: bias +0.0049 -> +0.0023, MAE 0.0156 -> 0.0135)
-    err = errors(load_scene(), SMALL.replace(samples=32), {2: dict(layers=2), 3: dict(layers=3)})
+    base = SMALL.replace(samples=32, march=march)
+    err = errors(load_scene(), base, {2: dict(layers=2), 3: dict(layers=3)})
     (mae2, bias2), (mae3, bias3) = err[2], err[3]
     assert bias2 > 0.003, err
     assert abs(bias3) < 0.6 * bias2 and mae3 < 0.9 * mae2, err
@@ -85,11 +91,7 @@ def test_peel_layer_keeps_the_ball_and_floor_and_the_thin_pole():
     assert err[3][0] <= err[2][0] + 0.001, err
 
 
-def test_three_layers_need_the_linear_march_and_four_do_not_exist():
-    with pytest.raises(InputError) as info:
-        make_plan(SMALL.replace(layers=3, march="hierarchical"), ("ao",), ("ao",), True)
-    msg = str(info.value)
-    assert msg.startswith("--layers") and "--march linear" in msg and "\n" not in msg
+def test_four_layers_do_not_exist_and_three_hold_only_their_own():
     with pytest.raises(InputError, match=r"'layers': must be in \[1, 3\]"):
         SMALL.replace(layers=4)
     # the peel pass and its texture exist only with three layers; it reuses the compute
@@ -101,6 +103,9 @@ def test_three_layers_need_the_linear_march_and_four_do_not_exist():
     assert p2.buffers() == []
     assert p3.pass_names().index("peel") > p3.pass_names().index("back_surface")
     assert "peel_tri_id" in p3.textures() and "back_big" in p3.buffers()
+    # the hierarchical march reads it too, after the pyramid that bounds it
+    h3 = make_plan(raster.replace(layers=3, march="hierarchical"), ("ao",), ("ao",), True)
+    assert h3.pass_names().index("peel") < h3.pass_names().index("hiz")
 
 
 def test_three_layers_keep_the_scale_and_far_offset_invariances():

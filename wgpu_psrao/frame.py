@@ -121,7 +121,7 @@ class FramePlan:
 
     @property
     def peel(self) -> bool:
-        """The frame holds the peel layer: psrao with three layers (the linear march)."""
+        """The frame holds the peel layer: psrao with three layers."""
         return self.ao and self.method == "psrao" and self.layers == 3
 
     @property
@@ -249,12 +249,6 @@ def make_plan(
             Settings.flag_of("view"),
             "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 or 3 "
             'and the effect "ao"',
-        )
-    if settings.layers == 3 and settings.method == "psrao" and settings.march != "linear":
-        raise culprit(
-            Settings.flag_of("layers"),
-            "3 (the peel layer) needs --march linear: the hierarchical march's pyramid "
-            "skips what lies behind the back layer",
         )
     wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations", "back_depth"))
     ao = "ao" in effects and wants_ao

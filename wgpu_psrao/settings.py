@@ -136,7 +136,7 @@ class Settings:
         shader=True,
         help="psrao's scene layers: 1 = the front surface (the thesis); 2 adds the nearest "
         "back face behind it where both belong to one closed mesh, so each texel holds the "
-        "solid between them and a ray that enters it is occluded; 3 (linear march) adds "
+        "solid between them and a ray that enters it is occluded; 3 adds "
         "the nearest triangle of any mesh behind that solid, tested exactly where a ray "
         "passes behind it (docs/march.md)",
     )

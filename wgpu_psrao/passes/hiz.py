@@ -50,17 +50,22 @@ class HizPass(ComputePass):
     stage = "surface"  # reads only the surface: re-runs when it does
 
     def bindings(self, plan):
-        from .base import storage_bindings
-        from .occlusion import BACK_BINDINGS
+        from .base import MESH_BINDINGS, storage_bindings
+        from .occlusion import BACK_BINDINGS, PEEL_BINDING
 
-        return [
+        out = [
             *BASE_BINDINGS,
             *(BACK_BINDINGS if plan.back else []),
             *storage_bindings(plan.storage),
+            *([*MESH_BINDINGS, PEEL_BINDING] if plan.peel else []),
         ]
+        return list({b.index: b for b in out}.values())
 
     def defines(self, plan):
-        return {"LAYERS": int(plan.back), "STORAGE": plan.storage.replace("-", "_")}
+        d = {"LAYERS": int(plan.back), "STORAGE": plan.storage.replace("-", "_")}
+        if plan.peel:
+            d["PEEL"] = 1  # the far bounds reach the peel triangles
+        return d
 
     def create_pipeline(self, r, plan):
         return super().create_pipeline(r, plan), self._reduce_pipeline(r)

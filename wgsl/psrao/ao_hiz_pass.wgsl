@@ -27,6 +27,13 @@
 //!if LAYERS
 //! include "lib_layers.wgsl"
 //!endif
+//!if PEEL
+//! include "lib_mesh.wgsl"
+
+// The peel layer (--layers 3): per texel the id + 1 of the nearest triangle behind
+// its solid (back_layer_pass.wgsl, PEEL), 0: none.
+@group(0) @binding(24) var in_peel_id: texture_2d<u32>;
+//!endif
 
 // Pyramid level l is mip l of in_hiz: (near, far) 1/depth per cell.
 @group(0) @binding(40) var in_hiz: texture_2d<f32>;
@@ -152,6 +159,9 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
     var best = PS_BIG;  // nearest exact-test hit so far (falloff weights need the nearest)
     var f_end = 1.0;
     var last_id = own_id;
+//!if PEEL
+    var last_peel = own_id;
+//!endif
     // Leave the start texel (the pixel's own surface: nothing to test there).
     var cur = vec2i(floor(s.a));
     var ex = cell_exit(s, vec2f(cur), vec2f(cur + 1));
@@ -267,6 +277,27 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                         t_patch = ta;
                     } else if (bb > 0.0) {
                         t_patch = ta + (tb - ta) * (ba / (ba - bb));
+                    }
+                }
+//!endif
+//!if PEEL
+                // Behind the front plane somewhere in the span and not (yet) found
+                // inside the solid: the triangle behind the solid (the peel layer),
+                // tested exactly against the mesh once per triangle; an exact hit
+                // of a real triangle, so testing more often than needed adds none.
+                let peel = textureLoad(in_peel_id, cur, 0).x;
+                if (t_patch == PS_BIG && (sa <= 0.0 || sb <= 0.0) && peel != 0u && peel != last_peel && peel != own_id) {
+                    last_peel = peel;
+                    let hidden = ps_mesh_triangle(peel - 1u);
+                    let t = ps_intersect_triangle(s.o, s.w, hidden.v0, hidden.v1, hidden.v2, r);
+                    if (t > 0.0) {
+                        best = min(best, t);
+                        if (FALLOFF == 0u) {
+                            break;
+                        }
+                        if (t < s.tb) {
+                            f_end = min(f_end, seg_f(s, t));
+                        }
                     }
                 }
 //!endif

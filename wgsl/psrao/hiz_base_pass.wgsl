@@ -21,6 +21,14 @@
 @group(0) @binding(22) var in_back_position: texture_2d<f32>;
 @group(0) @binding(23) var in_back_normal: texture_2d<f32>;
 //!endif
+//!if PEEL
+//! include "lib_mesh.wgsl"
+// The peel layer's triangle ids (--layers 3): the march tests a texel's peel
+// triangle exactly where the ray is behind the texel's front plane, so, as for
+// the stored triangle, a ray is behind the texel only when it is behind the
+// whole peel triangle too.
+@group(0) @binding(24) var in_peel_id: texture_2d<u32>;
+//!endif
 
 // The patch mask of a covered texel: which neighbours continue its plane, and
 // which of those meet it in a ridge.
@@ -87,7 +95,16 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         (ps_frame.view_proj * vec4f(tri.v1, 1.0)).w,
         (ps_frame.view_proj * vec4f(tri.v2, 1.0)).w,
     );
-    let w_far = max(wv.x, max(wv.y, wv.z));
+    var w_far = max(wv.x, max(wv.y, wv.z));
+//!if PEEL
+    let peel = textureLoad(in_peel_id, texel, 0).x;
+    if (peel != 0u) {
+        let hidden = ps_mesh_triangle(peel - 1u);
+        w_far = max(w_far, (ps_frame.view_proj * vec4f(hidden.v0, 1.0)).w);
+        w_far = max(w_far, (ps_frame.view_proj * vec4f(hidden.v1, 1.0)).w);
+        w_far = max(w_far, (ps_frame.view_proj * vec4f(hidden.v2, 1.0)).w);
+    }
+//!endif
     if (w_far > 0.0) {
         bounds.y = min(bounds.y, (1.0 / w_far) * (1.0 - PS_HIZ_MARGIN));
     }

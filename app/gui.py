@@ -58,16 +58,18 @@ class Stats:
                 values.append(frame.timings_ms.get(name, 0.0))
 
 
-# views that show what only some settings make, and those settings
+# views that show what only some settings make: per setting the values that make
+# it, the first of them the one a click on the view switches to
 VIEW_NEEDS = {
-    "iterations": {"method": "psrao", "march": "hierarchical"},
-    "back_depth": {"method": "psrao", "layers": 2},
+    "iterations": {"method": ("psrao",), "march": ("hierarchical",)},
+    "back_depth": {"method": ("psrao",), "layers": (2, 3)},
+    "peel_depth": {"method": ("psrao",), "layers": (3,)},
 }
 
 
 def view_has_data(s) -> bool:
     """Whether settings ``s`` make what their view shows (VIEW_NEEDS)."""
-    return all(getattr(s, k) == v for k, v in VIEW_NEEDS.get(s.view, {}).items())
+    return all(getattr(s, k) in v for k, v in VIEW_NEEDS.get(s.view, {}).items())
 
 
 class GuiApp:
@@ -207,8 +209,9 @@ class GuiApp:
         needs = VIEW_NEEDS.get(view)
         if needs and not view_has_data(self.settings.replace(_source="gui", view=view)):
             # the view shows what only some settings make: switch to them, and say so
-            self.settings = self.settings.replace(_source="gui", **needs)
-            said = ", ".join(f"{k} {v}" for k, v in needs.items())
+            fix = {k: v[0] for k, v in needs.items() if getattr(self.settings, k) not in v}
+            self.settings = self.settings.replace(_source="gui", **fix)
+            said = ", ".join(f"{k} {v}" for k, v in fix.items())
             self.notice = f"view '{view}': switched to {said}"  # information, not an error
         self.view = view
         if view != ERROR_VIEW:

@@ -31,6 +31,7 @@ VIEW_LABELS = {
     "vertex2": "stored vertex 2",
     "iterations": "march iterations",
     "back_depth": "back layer depth",
+    "peel_depth": "peel layer depth",
     ERROR_VIEW: "error vs Embree reference",
 }
 VIEW_HELP = {
@@ -46,9 +47,12 @@ VIEW_HELP = {
     "iterations": "hierarchical march: mean traversal iterations per direction as a heatmap, "
     "log scale from 1 (dark blue) to the cap (red: the cap cuts directions short there); "
     "needs march = hierarchical",
-    "back_depth": "the back layer (layers = 2): the view depth of the nearest back face behind "
-    "the front surface of the same closed mesh, on the depth view's scale; dark red where "
-    "there is none (open meshes such as the floor); needs layers = 2",
+    "back_depth": "the back layer (layers = 2 or 3): the view depth of the nearest back face "
+    "behind the front surface of the same closed mesh, on the depth view's scale; dark red "
+    "where there is none (open meshes such as the floor); needs layers = 2",
+    "peel_depth": "the peel layer (layers = 3): the view depth of the nearest triangle behind "
+    "each pixel's solid (what the box hides of the step, the sphere of the floor), on the "
+    "depth view's scale; dark blue where there is none; needs layers = 3",
     ERROR_VIEW: "signed error A_gpu - A_ref per pixel: red = GPU too open (misses occlusion "
     "the Embree reference sees, e.g. hidden or off-screen occluders), blue = GPU too dark, "
     "white = agrees; computed on request, stale after a camera move",

@@ -533,7 +533,24 @@ def test_back_layer_view_switches_to_two_layers(gui):
     assert (s.view, s.method, s.layers) == ("back_depth", "psrao", 2)
     assert "back" in gui.app.frame.passes
     assert gui.view_pixels(after).std() > 5
+    # three layers hold the back layer too: the view stays
+    gui.app.apply({"layers": 3})
+    gui.draw()
+    assert gui.app.settings.view == "back_depth"
     gui.app.apply({"layers": 1})
+    gui.draw()
+    assert gui.app.settings.view == "final"
+
+
+def test_peel_layer_view_switches_to_three_layers(gui):
+    gui.reset()
+    x0, y0, _, y1 = gui.rect("view_peel_depth")
+    after = gui.click(x0 + 8, (y0 + y1) / 2)
+    s = gui.app.settings
+    assert (s.view, s.method, s.layers) == ("peel_depth", "psrao", 3)
+    assert "peel" in gui.app.frame.passes
+    assert gui.view_pixels(after).std() > 5
+    gui.app.apply({"layers": 2})
     gui.draw()
     assert gui.app.settings.view == "final"
 

@@ -119,3 +119,16 @@ def test_three_layers_keep_the_scale_and_far_offset_invariances():
         b, m2, _ = ball_render("compute", shift=shift, layers=3)
         diff, allowed = ao_difference(a, b, m & m2)
         assert diff <= allowed, (shift, diff, allowed)
+
+
+def test_peel_depth_view_shows_the_hidden_surfaces():
+    # the box, the sphere, the torus and the pole hold what they hide; the floor and
+    # the wall hold nothing behind them (dark blue); without three layers: one line
+    r = Renderer(load_scene(), SMALL.replace(layers=3, view="peel_depth"))
+    r.render(outputs=("image",))
+    img = r.image().astype(np.float64)
+    grey = (np.abs(img[..., 0] - img[..., 2]) < 8) & (img[..., 0] > 40)
+    blue = img[..., 2] > img[..., 0] + 40
+    assert grey.mean() > 0.1 and blue.mean() > 0.3
+    with pytest.raises(InputError, match="view 'peel_depth'"):
+        r.render(settings=SMALL.replace(layers=2, view="peel_depth"), outputs=("image",))

@@ -250,7 +250,16 @@ def make_plan(
             "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 or 3 "
             'and the effect "ao"',
         )
-    wants_ao = "ao" in outputs or (image and view in ("final", "ao", "iterations", "back_depth"))
+    if view == "peel_depth" and not (
+        "ao" in effects and settings.method == "psrao" and settings.layers == 3
+    ):
+        raise culprit(
+            Settings.flag_of("view"),
+            "view 'peel_depth' shows the peel layer: it needs --method psrao, --layers 3 "
+            'and the effect "ao"',
+        )
+    layer_views = ("iterations", "back_depth", "peel_depth")
+    wants_ao = "ao" in outputs or (image and view in ("final", "ao", *layer_views))
     ao = "ao" in effects and wants_ao
     blur = ao and "blur" in effects and settings.blur
     # Without AO the triangle storage is only a visibility buffer (4 bytes/pixel).

@@ -31,6 +31,7 @@ VIEWS = (
     "vertex2",
     "iterations",
     "back_depth",
+    "peel_depth",
 )
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")

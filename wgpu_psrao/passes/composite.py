@@ -15,10 +15,12 @@ class CompositePass(ComputePass):
         view = plan.view
         return {
             "triangles": view == "ids" or view.startswith("vertex"),
-            "normal": view in ("final", "ao", "normal", "depth", "iterations", "back_depth"),
+            "normal": view
+            in ("final", "ao", "normal", "depth", "iterations", "back_depth", "peel_depth"),
             "ao": plan.ao and view in ("final", "ao"),
             "iterations": view == "iterations",
             "back_depth": view == "back_depth",
+            "peel_depth": view == "peel_depth",
             "shading_normal": plan.smooth and plan.shading and view == "final",
         }
 
@@ -37,6 +39,10 @@ class CompositePass(ComputePass):
             out.append(Binding(34, "ao_iterations", "tex_float"))
         if reads["back_depth"]:
             out.append(Binding(35, "back_normal", "tex_float"))
+        if reads["peel_depth"]:
+            from .base import MESH_BINDINGS
+
+            out += [*MESH_BINDINGS, Binding(36, "peel_tri_id", "tex_uint")]
         return [*out, Binding(40, "color", "store_rgba8unorm")]
 
     def defines(self, plan):

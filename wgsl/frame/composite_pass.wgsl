@@ -20,6 +20,12 @@
 //!if VIEW_BACK_DEPTH
 @group(0) @binding(35) var in_back_normal: texture_2d<f32>;
 //!endif
+//!if VIEW_PEEL_DEPTH
+//! include "lib_camera.wgsl"
+//! include "lib_intersect.wgsl"
+//! include "lib_mesh.wgsl"
+@group(0) @binding(36) var in_peel_id: texture_2d<u32>;
+//!endif
 //!if VIEW_ITERATIONS
 @group(0) @binding(34) var in_iterations: texture_2d<f32>;
 
@@ -107,6 +113,20 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let bspan = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
     let bv = 1.0 - clamp((back.w - ps_frame.depth_lo) / bspan, 0.0, 1.0);
     color = select(select(vec3f(0.45, 0.1, 0.1), vec3f(bv), back.w > 0.0), background(texel) * 0.3, !covered);
+//!endif
+//!if VIEW_PEEL_DEPTH
+    // The peel layer's triangle where the pixel's centre ray meets its plane, as a
+    // view depth on the depth view's scale; dark blue where the texel has none.
+    let peel = textureLoad(in_peel_id, gtexel, 0).x;
+    var pv = -1.0;
+    if (peel != 0u) {
+        let hidden = ps_mesh_triangle(peel - 1u);
+        let d = ps_camera_dir(vec2f(gtexel) + 0.5, vec2f(ps_frame.size), ps_frame.ray_x.xyz, ps_frame.ray_y.xyz, ps_frame.ray_z.xyz);
+        let t = ps_intersect_plane(vec3f(0.0), d, hidden.v0, hidden.v1, hidden.v2);
+        let pspan = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
+        pv = select(-1.0, 1.0 - clamp((t * dot(d, ps_frame.ray_z.xyz) - ps_frame.depth_lo) / pspan, 0.0, 1.0), t > 0.0);
+    }
+    color = select(select(vec3f(0.1, 0.1, 0.4), vec3f(pv), pv >= 0.0), background(texel) * 0.3, !covered);
 //!endif
 //!if VIEW_IDS
     let tri = ps_load_triangle(gtexel);

@@ -70,6 +70,15 @@ def test_peel_layer_lies_behind_the_solid_and_covers_the_pixel(back_pass):
         for k in range(3)
     ]
     assert np.logical_and.reduce(inside).mean() > 0.98
+    # of a closed mesh only the faces a ray enters it by (its outward normal towards
+    # the eye); the floor, an open mesh, may be seen from either side
+    from wgpu_psrao.solids import triangle_solid_codes
+
+    code = triangle_solid_codes(scene.meshes)[peel[ys, xs] - 1]
+    closed = code != 0
+    outward = np.where((code & 1) == 1, -1.0, 1.0)[:, None] * n
+    assert closed.sum() > 50
+    assert np.all(np.einsum("ij,ij->i", outward, d)[closed] < 0)
 
 
 @pytest.mark.parametrize("march", ["linear", "hierarchical"])

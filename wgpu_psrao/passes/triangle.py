@@ -313,9 +313,10 @@ class BackComputePass(BackTrianglePass):
 
 
 class PeelPass(BackComputePass):
-    """The peel layer (``--layers 3``): per pixel the nearest triangle of any mesh, either
-    face, behind the pixel's solid (behind the back plane, else the front depth),
-    found as the compute back pass finds the back layer and stored as its id alone
+    """The peel layer (``--layers 3``): per pixel the nearest triangle of any mesh (of a
+    closed one its front faces) behind the pixel's solid (behind the back plane, else
+    the front depth), found as the compute back pass finds the back layer and stored
+    as its id alone
     (wgsl/psrao/back_layer_pass.wgsl with PEEL). It reuses the back pass's per-pixel
     atomics: the back layer is resolved into its textures before this pass runs."""
 
@@ -329,7 +330,7 @@ class PeelPass(BackComputePass):
         from .base import storage_bindings
 
         back_ids = BACK + ("tri_packed" if plan.storage == "packed" else "tri_id")
-        out = [FRAME_BINDING, *MESH_BINDINGS, FRONT_DEPTH_BINDING]
+        out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
         out += storage_bindings(plan.storage)  # the front layer's triangle ids
         out += [Binding(22, "back_position", "tex_float"), Binding(24, back_ids, "tex_uint")]
         out += [*self.atomics(plan), BACK_BIG_LIST, Binding(53, "peel_tri_id", "store_r32uint")]

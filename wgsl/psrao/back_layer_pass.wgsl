@@ -45,8 +45,8 @@
 @group(0) @binding(42) var<storage, read_write> ps_back_big: array<atomic<u32>>;
 
 //!if PEEL
-// The peel layer (--layers 3, PEEL): per pixel the nearest triangle of any mesh,
-// either face, behind the pixel's solid: behind the back layer's plane (its
+// The peel layer (--layers 3, PEEL): per pixel the nearest triangle of any mesh
+// (a closed one's front faces, an open one's either) behind the pixel's solid: behind the back layer's plane (its
 // point, w = 1) where there is one, else behind the front depth. Not the front
 // or the back triangle (the back plane's depth at the centre is the stored
 // triangle's, rounded or quantized). Stored as its id (+ 1): the march tests it
@@ -121,8 +121,12 @@ fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, pha
     // The raster's front_facing with y down; the layer keeps the mesh's back faces
     // in its own winding (the fragment stage's front_facing == flipped).
 //!if PEEL
-    if (!(area != 0.0)) {
-        return;  // either face
+    // A closed mesh's faces a ray enters it by (behind one solid the next surface
+    // is another's front face, or an open mesh's either face): its back faces
+    // would be found only inside another solid (intersecting meshes), and there
+    // a miss leaves the ray open, as without the peel layer.
+    if (!(area != 0.0) || (mesh != 0u && (area < 0.0) == flipped)) {
+        return;
     }
 //!else
     if (!(area != 0.0) || (area < 0.0) != flipped) {
@@ -208,8 +212,10 @@ fn triangle(t: u32, phase: u32, walk: Walk) {
         return;
     }
 //!if PEEL
-    let mesh = 0u;  // any mesh, either face
-    let flipped = false;
+    // any mesh: a closed one's front faces (mesh != 0), an open one's both
+    let code = ps_tri_solid[t];
+    let mesh = code >> 1u;
+    let flipped = (code & 1u) == 1u;
 //!else
     let code = ps_tri_solid[t];
     if (code == 0u) {

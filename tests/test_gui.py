@@ -524,33 +524,25 @@ def test_iterations_view_switches_to_the_hierarchical_march_and_shows_a_heatmap(
     assert gui.app.settings.view == "final" and gui.app.view == "final"
 
 
-def test_back_layer_view_switches_to_two_layers(gui):
+# (view, the layers a click switches to, its pass, layers it keeps, layers it leaves)
+LAYER_VIEWS = [("back_depth", 2, "back", 3, 1), ("peel_depth", 3, "peel", 3, 2)]
+
+
+@pytest.mark.parametrize("view, layers, pass_name, keeps, leaves", LAYER_VIEWS)
+def test_layer_views_switch_to_the_layers_they_show(gui, view, layers, pass_name, keeps, leaves):
     gui.reset()
     assert "layers" in gui.app.inspector.rects
-    x0, y0, _, y1 = gui.rect("view_back_depth")
+    x0, y0, _, y1 = gui.rect(f"view_{view}")
     after = gui.click(x0 + 8, (y0 + y1) / 2)
     s = gui.app.settings
-    assert (s.view, s.method, s.layers) == ("back_depth", "psrao", 2)
-    assert "back" in gui.app.frame.passes
+    assert (s.view, s.method, s.layers) == (view, "psrao", layers)
+    assert pass_name in gui.app.frame.passes
     assert gui.view_pixels(after).std() > 5
-    # three layers hold the back layer too: the view stays
-    gui.app.apply({"layers": 3})
+    # three layers hold the back layer too: the view stays; too few: the picture
+    gui.app.apply({"layers": keeps})
     gui.draw()
-    assert gui.app.settings.view == "back_depth"
-    gui.app.apply({"layers": 1})
-    gui.draw()
-    assert gui.app.settings.view == "final"
-
-
-def test_peel_layer_view_switches_to_three_layers(gui):
-    gui.reset()
-    x0, y0, _, y1 = gui.rect("view_peel_depth")
-    after = gui.click(x0 + 8, (y0 + y1) / 2)
-    s = gui.app.settings
-    assert (s.view, s.method, s.layers) == ("peel_depth", "psrao", 3)
-    assert "peel" in gui.app.frame.passes
-    assert gui.view_pixels(after).std() > 5
-    gui.app.apply({"layers": 2})
+    assert gui.app.settings.view == view
+    gui.app.apply({"layers": leaves})
     gui.draw()
     assert gui.app.settings.view == "final"
 

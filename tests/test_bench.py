@@ -86,9 +86,9 @@ def test_march_is_a_grid_dimension(grid):
     two = [c for c in cfgs if c.layers == 2]
     assert {c.march for c in two} == set(bench.MARCHES)
     assert {c.label.split("/")[1] for c in two} == set(g.back_storages)
-    # and the peel layer: the linear march over the peel storages
+    # and the peel layer: both marches over the peel storages
     three = [c for c in cfgs if c.layers == 3]
-    assert {c.march for c in three} == {"linear"}
+    assert {c.march for c in three} == set(bench.MARCHES)
     assert {c.label.split("/")[1] for c in three} == set(g.peel_storages)
     hier = [c for c in cfgs if c.march == "hierarchical" and c.layers == 1]
     assert {(c.samples, c.steps) for c in hier} == {(n, k) for n in g.samples for k in g.caps}
@@ -105,7 +105,8 @@ def test_march_is_a_grid_dimension(grid):
     lin = replace(g, marches=("linear",))
     assert not [c for c in bench.configs(lin) + bench.density_configs(lin) if c.march != "linear"]
     hier2 = [c for c in two if c.march == "hierarchical"]
-    assert len(bench.configs(lin)) == len(cfgs) - len(hier) - len(hier2)
+    hier3 = [c for c in three if c.march == "hierarchical"]
+    assert len(bench.configs(lin)) == len(cfgs) - len(hier) - len(hier2) - len(hier3)
 
 
 def test_density_sweep_spans_100_to_100k_triangles_of_one_bowl():

@@ -21,7 +21,7 @@ MARCHES = ("linear", "hierarchical")
 MARCH_PREFIX = {"linear": "psrao", "hierarchical": "psrao-h"}
 #: and with the back layer (``--layers 2``): ``psrao+back/packed32``, ``psrao-h+back/packed32``
 BACK_SUFFIX = "+back"
-#: and with the peel layer too (``--layers 3``, the linear march): ``psrao+peel/packed32``
+#: and with the peel layer too (``--layers 3``): ``psrao+peel/packed32``, ``psrao-h+peel/...``
 PEEL_SUFFIX = "+peel"
 LAYER_SUFFIX = {1: "", 2: BACK_SUFFIX, 3: PEEL_SUFFIX}
 
@@ -40,7 +40,7 @@ class Grid:
     hierarchical_storages: tuple[str, ...] = ("packed32", "float", "triangle-id")
     # psrao with the back layer (--layers 2), both marches, over these storages
     back_storages: tuple[str, ...] = ("packed32", "float")
-    # psrao with the peel layer too (--layers 3, the linear march), over these storages
+    # psrao with the peel layer too (--layers 3, both marches), over these storages
     peel_storages: tuple[str, ...] = ("packed32", "float")
     # the blur half-widths each configuration's AO is blurred with again, besides its
     # scene's own (no method's best is one half-width: docs/bench.md, "Known limits")
@@ -192,8 +192,8 @@ def configs(grid: Grid) -> list[Config]:
 
     psrao runs once per march of ``grid.marches``: linear over ``grid.storages`` x
     ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``;
-    and each march again with the back layer over ``grid.back_storages``, and the
-    linear one with the peel layer too over ``grid.peel_storages``.
+    and each march again with the back layer over ``grid.back_storages``, and with the
+    peel layer too over ``grid.peel_storages``.
     """
     out = []
     for method in grid.methods:
@@ -209,6 +209,8 @@ def configs(grid: Grid) -> list[Config]:
                 plans.append(("hierarchical", grid.back_storages, grid.caps, 2))
             if "linear" in grid.marches and grid.peel_storages:
                 plans.append(("linear", grid.peel_storages, grid.steps, 3))
+            if "hierarchical" in grid.marches and grid.peel_storages:
+                plans.append(("hierarchical", grid.peel_storages, grid.caps, 3))
         else:
             # exact G-buffer at the cheapest storage
             steps = grid.steps if uses_steps(method) else (grid.steps[0],)

@@ -102,6 +102,7 @@ LINEAR = MARCH_PREFIX["linear"] + "/"
 HIER_BACK = MARCH_PREFIX["hierarchical"] + BACK_SUFFIX + "/"
 LINEAR_BACK = MARCH_PREFIX["linear"] + BACK_SUFFIX + "/"
 LINEAR_PEEL = MARCH_PREFIX["linear"] + PEEL_SUFFIX + "/"
+HIER_PEEL = MARCH_PREFIX["hierarchical"] + PEEL_SUFFIX + "/"
 EVERY_BUDGET = "at or below at every budget"
 MARCH_NAMES = {
     LINEAR: "linear",
@@ -109,9 +110,10 @@ MARCH_NAMES = {
     LINEAR_BACK: "linear, 2 layers",
     HIER_BACK: "hierarchical, 2 layers",
     LINEAR_PEEL: "linear, 3 layers",
+    HIER_PEEL: "hierarchical, 3 layers",
 }
 #: psrao's families in the tables: each march, with one layer and with two
-FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK, LINEAR_PEEL)
+FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK, LINEAR_PEEL, HIER_PEEL)
 
 
 def is_ours(method: str) -> bool:
@@ -399,7 +401,7 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
     if ours and gtao:
         out["default_half_gtao"] = front_check(ours, gtao, 0.5)
     # the same with the peel layer too (--layers 3), and with either
-    peel = family(sel, LINEAR_PEEL)
+    peel = family(sel, LINEAR_PEEL) + family(sel, HIER_PEEL)
     if peel and gtao:
         out["default_half_gtao_peel"] = front_check(peel, gtao, 0.5)
         out["default_half_gtao_either"] = front_check(ours + peel, gtao, 0.5)
@@ -595,7 +597,7 @@ def layers_markdown(c: dict) -> list[str]:
         v = c["default_half_gtao_peel"]["verdict"]
         e = c["default_half_gtao_either"]["verdict"]
         lines += [
-            f"default, the same with three layers (the linear march): {v}; with two or three: {e}.",
+            f"default, the same with three layers: {v}; with two or three: {e}.",
             "",
         ]
     if "thin_no_halo" in c:
@@ -636,7 +638,10 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
     storages = sorted({r["method"].split("/", 1)[1] for r in rows if is_ours(r["method"])})
     marches = [MARCH_NAMES[p] for p in (LINEAR, HIER) if family(rows, p)]
     back = ", each also with the back layer" if family(rows, LINEAR_BACK) else ""
-    back += " (the linear one also with the peel layer)" if family(rows, LINEAR_PEEL) else ""
+    if family(rows, LINEAR_PEEL) and family(rows, HIER_PEEL):
+        back += " and with the peel layer"
+    elif family(rows, LINEAR_PEEL):
+        back += " (the linear one also with the peel layer)"
     present = [m for m in PEER_NAMES if any(r["method"] == m for r in rows)]
     names = [
         "a BVH ray tracer on the GPU (RTAO)" if m == RAY_TRACER else PEER_NAMES[m] for m in present
@@ -864,7 +869,7 @@ def _style(method: str) -> dict:
     back layer thicker, the peel layer dotted."""
     style = {"ls": "--"} if method.startswith((HIER, HIER_BACK)) else {}
     if PEEL_SUFFIX in method:
-        return {"ls": ":", "lw": 2.6}
+        return {"ls": "-." if method.startswith(HIER_PEEL) else ":", "lw": 2.6}
     return {**style, "lw": 2.6} if BACK_SUFFIX in method else style
 
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from wgpu_psrao.errors import DeviceError, InputError, PsraoError
+from wgpu_psrao.frame import VIEW_NEEDS, view_has_data
 from wgpu_psrao.settings import Settings
 
 from .file_browser import FileBrowser
@@ -56,20 +57,6 @@ class Stats:
                 values.append(sum(frame.timings_ms.values()))
             else:
                 values.append(frame.timings_ms.get(name, 0.0))
-
-
-# views that show what only some settings make: per setting the values that make
-# it, the first of them the one a click on the view switches to
-VIEW_NEEDS = {
-    "iterations": {"method": ("psrao",), "march": ("hierarchical",)},
-    "back_depth": {"method": ("psrao",), "layers": (2, 3)},
-    "peel_depth": {"method": ("psrao",), "layers": (3,)},
-}
-
-
-def view_has_data(s) -> bool:
-    """Whether settings ``s`` make what their view shows (VIEW_NEEDS)."""
-    return all(getattr(s, k) in v for k, v in VIEW_NEEDS.get(s.view, {}).items())
 
 
 class GuiApp:

@@ -213,6 +213,25 @@ def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
     }[name]
 
 
+# the views that show what only some settings make: per setting the values that make
+# it (the first is what the GUI switches to when the view is chosen), and what it shows
+VIEW_NEEDS = {
+    "iterations": {"method": ("psrao",), "march": ("hierarchical",)},
+    "back_depth": {"method": ("psrao",), "layers": (2, 3)},
+    "peel_depth": {"method": ("psrao",), "layers": (3,)},
+}
+VIEW_SHOWS = {
+    "iterations": "the hierarchical march",
+    "back_depth": "the back layer",
+    "peel_depth": "the peel layer",
+}
+
+
+def view_has_data(settings: Settings) -> bool:
+    """Whether ``settings`` make what their view shows (VIEW_NEEDS; the effect "ao" apart)."""
+    return all(getattr(settings, k) in v for k, v in VIEW_NEEDS.get(settings.view, {}).items())
+
+
 def make_plan(
     settings: Settings,
     effects: tuple[str, ...],
@@ -234,32 +253,16 @@ def make_plan(
         raise culprit(
             Settings.flag_of("view"), "view 'ao' needs the effect \"ao\" in the scene's effects"
         )
-    if view == "iterations" and not (
-        "ao" in effects and settings.method == "psrao" and settings.march == "hierarchical"
-    ):
+    needs = VIEW_NEEDS.get(view)
+    if needs and not ("ao" in effects and view_has_data(settings)):
+        said = ", ".join(
+            f"{Settings.flag_of(k)} {' or '.join(map(str, v))}" for k, v in needs.items()
+        )
         raise culprit(
             Settings.flag_of("view"),
-            "view 'iterations' shows the hierarchical march: it needs --method psrao, "
-            '--march hierarchical and the effect "ao"',
+            f"view '{view}' shows {VIEW_SHOWS[view]}: it needs {said} and the effect \"ao\"",
         )
-    if view == "back_depth" and not (
-        "ao" in effects and settings.method == "psrao" and settings.layers >= 2
-    ):
-        raise culprit(
-            Settings.flag_of("view"),
-            "view 'back_depth' shows the back layer: it needs --method psrao, --layers 2 or 3 "
-            'and the effect "ao"',
-        )
-    if view == "peel_depth" and not (
-        "ao" in effects and settings.method == "psrao" and settings.layers == 3
-    ):
-        raise culprit(
-            Settings.flag_of("view"),
-            "view 'peel_depth' shows the peel layer: it needs --method psrao, --layers 3 "
-            'and the effect "ao"',
-        )
-    layer_views = ("iterations", "back_depth", "peel_depth")
-    wants_ao = "ao" in outputs or (image and view in ("final", "ao", *layer_views))
+    wants_ao = "ao" in outputs or (image and view in ("final", "ao", *VIEW_NEEDS))
     ao = "ao" in effects and wants_ao
     blur = ao and "blur" in effects and settings.blur
     # Without AO the triangle storage is only a visibility buffer (4 bytes/pixel).

@@ -224,13 +224,19 @@ class BackComputePass(BackTrianglePass):
             return ("depth_main", "depth_big", "resolve_main")
         return self.ENTRY_POINTS
 
-    def bindings(self, plan):
-        from ..frame import BACK
-        from .base import storage_bindings, store_bindings
+    @staticmethod
+    def front_reads(plan) -> list[Binding]:
+        """What the compute back and peel passes read of the scene and the front layer."""
+        from .base import storage_bindings
 
         out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
-        out += storage_bindings(plan.storage)  # the front layer's triangle ids
-        out += [*self.atomics(plan), BACK_BIG_LIST]
+        return out + storage_bindings(plan.storage)  # the front layer's triangle ids
+
+    def bindings(self, plan):
+        from ..frame import BACK
+        from .base import store_bindings
+
+        out = [*self.front_reads(plan), *self.atomics(plan), BACK_BIG_LIST]
         out += store_bindings(plan.storage, BACK)
         if plan.storage != "packed":
             out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
@@ -327,11 +333,9 @@ class PeelPass(BackComputePass):
 
     def bindings(self, plan):
         from ..frame import BACK
-        from .base import storage_bindings
 
         back_ids = BACK + ("tri_packed" if plan.storage == "packed" else "tri_id")
-        out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
-        out += storage_bindings(plan.storage)  # the front layer's triangle ids
+        out = self.front_reads(plan)
         out += [Binding(22, "back_position", "tex_float"), Binding(24, back_ids, "tex_uint")]
         out += [*self.atomics(plan), BACK_BIG_LIST, Binding(53, "peel_tri_id", "store_r32uint")]
         return list({b.index: b for b in out}.values())

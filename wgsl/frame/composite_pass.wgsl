@@ -43,6 +43,12 @@ fn heat(x: f32) -> vec3f {
 //!endif
 @group(0) @binding(40) var out_color: texture_storage_2d<rgba8unorm, write>;
 
+// A view depth on the depth view's scale: near white, far black.
+fn depth_shade(w: f32) -> f32 {
+    let span = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
+    return 1.0 - clamp((w - ps_frame.depth_lo) / span, 0.0, 1.0);
+}
+
 fn background(texel: vec2i) -> vec3f {
     let v = f32(texel.y) / f32(ps_image_size().y);
     return mix(vec3f(0.78, 0.82, 0.88), vec3f(0.52, 0.56, 0.62), v);
@@ -96,8 +102,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     color = select(vec3f(0.0), nz.xyz * 0.5 + 0.5, covered);
 //!endif
 //!if VIEW_DEPTH
-    let span = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
-    color = vec3f(select(0.0, 1.0 - clamp((nz.w - ps_frame.depth_lo) / span, 0.0, 1.0), covered));
+    color = vec3f(select(0.0, depth_shade(nz.w), covered));
 //!endif
 //!if VIEW_ITERATIONS
     // Hierarchical march: mean traversal iterations per direction, log scale
@@ -110,8 +115,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     // The back layer's view depth on the depth view's scale; red where the texel
     // has no back face of its closed mesh (open meshes, other objects behind).
     let back = textureLoad(in_back_normal, gtexel, 0);
-    let bspan = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
-    let bv = 1.0 - clamp((back.w - ps_frame.depth_lo) / bspan, 0.0, 1.0);
+    let bv = depth_shade(back.w);
     color = select(select(vec3f(0.45, 0.1, 0.1), vec3f(bv), back.w > 0.0), background(texel) * 0.3, !covered);
 //!endif
 //!if VIEW_PEEL_DEPTH
@@ -123,8 +127,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let hidden = ps_mesh_triangle(peel - 1u);
         let d = ps_camera_dir(vec2f(gtexel) + 0.5, vec2f(ps_frame.size), ps_frame.ray_x.xyz, ps_frame.ray_y.xyz, ps_frame.ray_z.xyz);
         let t = ps_intersect_plane(vec3f(0.0), d, hidden.v0, hidden.v1, hidden.v2);
-        let pspan = max(ps_frame.depth_hi - ps_frame.depth_lo, 1e-30);
-        pv = select(-1.0, 1.0 - clamp((t * dot(d, ps_frame.ray_z.xyz) - ps_frame.depth_lo) / pspan, 0.0, 1.0), t > 0.0);
+        pv = select(-1.0, depth_shade(t * dot(d, ps_frame.ray_z.xyz)), t > 0.0);
     }
     color = select(select(vec3f(0.1, 0.1, 0.4), vec3f(pv), pv >= 0.0), background(texel) * 0.3, !covered);
 //!endif

@@ -27,13 +27,6 @@
 //!if LAYERS
 //! include "lib_layers.wgsl"
 //!endif
-//!if PEEL
-//! include "lib_mesh.wgsl"
-
-// The peel layer (--layers 3): per texel the id + 1 of the nearest triangle behind
-// its solid (back_layer_pass.wgsl, PEEL), 0: none.
-@group(0) @binding(24) var in_peel_id: texture_2d<u32>;
-//!endif
 
 // Pyramid level l is mip l of in_hiz: (near, far) 1/depth per cell.
 @group(0) @binding(40) var in_hiz: texture_2d<f32>;
@@ -282,14 +275,11 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
 //!endif
 //!if PEEL
                 // Behind the front plane somewhere in the span and not (yet) found
-                // inside the solid: the triangle behind the solid (the peel layer),
-                // tested exactly against the mesh once per triangle; an exact hit
-                // of a real triangle, so testing more often than needed adds none.
-                let peel = textureLoad(in_peel_id, cur, 0).x;
-                if (t_patch == PS_BIG && (sa <= 0.0 || sb <= 0.0) && peel != 0u && peel != last_peel && peel != own_id) {
-                    last_peel = peel;
-                    let hidden = ps_mesh_triangle(peel - 1u);
-                    let t = ps_intersect_triangle(s.o, s.w, hidden.v0, hidden.v1, hidden.v2, r);
+                // inside the solid: the triangle behind the solid (the peel layer);
+                // an exact hit of a real triangle, so testing more often than needed
+                // adds none.
+                if (t_patch == PS_BIG && (sa <= 0.0 || sb <= 0.0)) {
+                    let t = ps_peel_hit(s.o, s.w, r, cur, own_id, &last_peel);
                     if (t > 0.0) {
                         best = min(best, t);
                         if (FALLOFF == 0u) {

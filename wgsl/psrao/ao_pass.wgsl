@@ -13,13 +13,6 @@
 //!if LAYERS
 //! include "lib_layers.wgsl"
 //!endif
-//!if PEEL
-//! include "lib_mesh.wgsl"
-
-// The peel layer (--layers 3): per texel the id + 1 of the nearest triangle behind
-// its solid (back_layer_pass.wgsl, PEEL), 0: none.
-@group(0) @binding(24) var in_peel_id: texture_2d<u32>;
-//!endif
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -120,17 +113,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                     break;
                 }
 //!if PEEL
-                // Behind the texel's solid: what lies behind it there (the peel
-                // layer), tested exactly against the mesh.
-                let peel = textureLoad(in_peel_id, at, 0).x;
-                if (peel != 0u && peel != last_peel && peel != own_id) {
-                    last_peel = peel;
-                    let hidden = ps_mesh_triangle(peel - 1u);
-                    let t = ps_intersect_triangle(o, w, hidden.v0, hidden.v1, hidden.v2, r);
-                    if (t > 0.0) {
-                        occlusion += ps_hit_weight(t, r);
-                        break;
-                    }
+                // Behind the texel's solid: what lies behind it there (the peel layer).
+                let t_peel = ps_peel_hit(o, w, r, at, own_id, &last_peel);
+                if (t_peel > 0.0) {
+                    occlusion += ps_hit_weight(t_peel, r);
+                    break;
                 }
 //!endif
                 k++;

@@ -33,3 +33,25 @@ fn ps_inside_back(x: vec3f, t: vec2i) -> bool {
     let bn = textureLoad(in_back_normal, t, 0).xyz;
     return dot(bn, x - bp.xyz) > 0.0;
 }
+
+//!if PEEL
+//! include "lib_intersect.wgsl"
+//! include "lib_mesh.wgsl"
+
+// The peel layer (--layers 3): per texel the id + 1 of the nearest triangle behind
+// its solid (back_layer_pass.wgsl, PEEL), 0: none.
+@group(0) @binding(24) var in_peel_id: texture_2d<u32>;
+
+// Where a ray o + t w (t in (0, r]) that passes behind texel t's solid hits what lies
+// behind it there: the texel's peel triangle, tested exactly against the mesh once per
+// triangle along the direction (*last: the last one tested). -1: no hit.
+fn ps_peel_hit(o: vec3f, w: vec3f, r: f32, t: vec2i, own_id: u32, last: ptr<function, u32>) -> f32 {
+    let peel = textureLoad(in_peel_id, t, 0).x;
+    if (peel == 0u || peel == *last || peel == own_id) {
+        return -1.0;
+    }
+    *last = peel;
+    let hidden = ps_mesh_triangle(peel - 1u);
+    return ps_intersect_triangle(o, w, hidden.v0, hidden.v1, hidden.v2, r);
+}
+//!endif

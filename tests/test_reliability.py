@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from wgpu_psrao import Camera, DeviceError, InputError, Renderer, Scene, Settings, load_scene
 from wgpu_psrao.cli import build_parser, main, prepare_render
 from wgpu_psrao.oracles import plane_triangles
+from wgpu_psrao.renderer import POSITION_BYTES
 from wgpu_psrao.scene import parse_scene
 
 BAD = Path(__file__).parent / "data" / "bad"
@@ -291,7 +292,8 @@ def test_a_soup_over_the_limit_is_welded_and_renders():
     cam = Camera((0, 5, 5), (0, 0, 0), (0, 1, 0), 45.0)
     big = np.concatenate([tris + np.array([0.0, 0.01 * k, 0.0]) for k in range(5)])  # 1.2 MiB
     soup = Scene.from_triangles(big, cam)
-    assert soup.meshes[0].positions.shape[0] * 12 > ctx.limits["max-storage-buffer-binding-size"]
+    limit = ctx.limits["max-storage-buffer-binding-size"]
+    assert soup.meshes[0].positions.shape[0] * POSITION_BYTES > limit
     r = Renderer(soup, Settings(width=32, height=24, samples=2, steps=2), context=ctx)
     assert r._positions64.shape[0] == 5 * 61 * 61  # shared grid vertices only
     r.render(outputs=("ao", "surface"))

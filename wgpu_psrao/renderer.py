@@ -65,6 +65,8 @@ from .shaders import compile_shader
 from .structs import FRAME_PARAMS, MARCH_STATS
 
 SUBMIT_MODES = ("auto", "frame", "pass")
+#: bytes of a vertex in the positions buffer: a vec4f (lib_mesh.wgsl), w unused
+POSITION_BYTES = 16
 
 
 # Most passes one frame times with GPU timestamps (two queries each): a frame has
@@ -179,9 +181,12 @@ class Renderer:
     def set_scene(self, scene: Scene) -> None:
         positions, indices, offsets = scene.merged()
         limit = self.ctx.limits.get("max-storage-buffer-binding-size", 128 << 20)
-        if positions.shape[0] * 12 > limit:
+        if positions.shape[0] * POSITION_BYTES > limit:
             positions, indices = weld(positions, indices)
-        for name, nbytes in (("positions", positions.shape[0] * 12), ("indices", indices.size * 4)):
+        for name, nbytes in (
+            ("positions", positions.shape[0] * POSITION_BYTES),
+            ("indices", indices.size * 4),
+        ):
             if nbytes > limit:
                 raise InputError(
                     f"{scene.source}: the scene's {name} take {nbytes / 2**20:.1f} MiB, over this "
@@ -194,7 +199,9 @@ class Renderer:
         self._bounds = (positions.min(axis=0), positions.max(axis=0))
         self.triangle_count = int(indices.shape[0])
         self.mesh_offsets = offsets
-        self.res.buffer("positions", positions.shape[0] * 12, _usage("STORAGE", "COPY_DST"))
+        self.res.buffer(
+            "positions", positions.shape[0] * POSITION_BYTES, _usage("STORAGE", "COPY_DST")
+        )
         self.res.buffer(
             "indices", indices.size * 4, _usage("STORAGE"), data=indices.astype(np.uint32).tobytes()
         )
@@ -229,7 +236,8 @@ class Renderer:
         eye = tuple(self.camera.eye)
         if eye == self._uploaded_eye:
             return
-        rel = (self._positions64 - np.asarray(eye, dtype=np.float64)).astype(np.float32)
+        rel = np.zeros((self._positions64.shape[0], 4), dtype=np.float32)  # vec4f, w unused
+        rel[:, :3] = self._positions64 - np.asarray(eye, dtype=np.float64)
         self.device.queue.write_buffer(self.res.get("positions"), 0, rel.tobytes())
         self._uploaded_eye = eye
 

@@ -158,6 +158,7 @@ class Inspector:
                     "storage",
                     "store_pass",
                     "march",
+                    "adaptive",
                     "layers",
                     "back_pass",
                     "guard_band",

@@ -458,7 +458,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         r["mae"]
         - key[(r["method"].replace("+back/", "/"), r["samples"], r["steps"], r["blur_radius"])]
         for r in runs
-        if "+back/" in r["method"]
+        if "+back/" in r["method"] and not r["adaptive"]  # adaptive: no one-layer twin
     ]
     assert halo["configurations"] == len(diffs) > 0
     w = halo["worst"]

@@ -79,6 +79,7 @@ class FramePlan:
     falloff: str
     method: str = "psrao"
     march: str = "linear"  # psrao's march (settings.MARCHES)
+    adaptive: bool = False  # psrao: directions after the first only in tiles that need them
     layers: int = 1  # psrao's scene layers (2: the back layer)
     guard: int = 0  # guard band: extra texels on every side of the first passes
     back_pass: str = "raster"  # how the back layer is found: "raster" or "compute"
@@ -284,6 +285,7 @@ def make_plan(
         falloff=settings.falloff,
         method=settings.method,
         march=settings.march,
+        adaptive=settings.adaptive and settings.method == "psrao",
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
         store_pass=settings.store_pass,

@@ -116,6 +116,15 @@ class Settings:
         "skipped through a depth pyramid, a closed per-texel surface); for hierarchical, "
         "--steps caps the traversal iterations per direction",
     )
+    adaptive: bool = setting(
+        False,
+        stage="ao",
+        shader=True,
+        help="psrao: march a pixel's directions after the first only where another pixel of "
+        "its 16x16 tile found its first one occluded; an open tile's pixels keep the first "
+        "alone (the count does not depend on the pixel's own directions, so its estimate "
+        "stays unbiased; docs/march.md)",
+    )
     guard_band: int = setting(
         -1,
         lo=-1,

@@ -42,6 +42,13 @@ class Grid:
     back_storages: tuple[str, ...] = ("packed32", "float")
     # psrao with the peel layer too (--layers 3, both marches), over these storages
     peel_storages: tuple[str, ...] = ("packed32", "float")
+    # psrao with two and three layers again with --adaptive (directions after the first
+    # only in tiles that need them) over these storages, sample counts, steps and caps:
+    # where a pixel marches more than one direction and enough steps to pay for it
+    adaptive_storages: tuple[str, ...] = ("float",)
+    adaptive_samples: tuple[int, ...] = (4, 8, 16, 32, 64)
+    adaptive_steps: tuple[int, ...] = (16, 32)
+    adaptive_caps: tuple[int, ...] = (64, 256)
     # the blur half-widths each configuration's AO is blurred with again, besides its
     # scene's own (no method's best is one half-width: docs/bench.md, "Known limits")
     blur_radii: tuple[int, ...] = ()
@@ -89,6 +96,10 @@ QUICK = Grid(
     hierarchical_storages=("packed32", "float"),
     back_storages=("packed32",),
     peel_storages=("packed32",),
+    adaptive_storages=("packed32",),
+    adaptive_samples=(16,),
+    adaptive_steps=(16,),
+    adaptive_caps=(64,),
     blur_radii=(2,),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
@@ -109,6 +120,10 @@ TINY = Grid(
     hierarchical_storages=("packed32",),
     back_storages=("packed32",),
     peel_storages=("packed32",),
+    adaptive_storages=("packed32",),
+    adaptive_samples=(4,),
+    adaptive_steps=(4,),
+    adaptive_caps=(8,),
     blur_radii=(2,),
     sweep_samples=4,
     sweep_steps=4,
@@ -139,6 +154,7 @@ class Config:
     steps: int
     march: str = "linear"  # psrao's march; the peers do not march
     layers: int = 1  # psrao's scene layers (2: the back layer, 3: and the peel layer)
+    adaptive: bool = False  # psrao's --adaptive (part of the configuration, not the label)
 
     @property
     def label(self) -> str:
@@ -193,7 +209,9 @@ def configs(grid: Grid) -> list[Config]:
     psrao runs once per march of ``grid.marches``: linear over ``grid.storages`` x
     ``grid.steps``, hierarchical over ``grid.hierarchical_storages`` x ``grid.caps``;
     and each march again with the back layer over ``grid.back_storages``, and with the
-    peel layer too over ``grid.peel_storages``.
+    peel layer too over ``grid.peel_storages``; the layered ones again with
+    ``--adaptive`` over ``grid.adaptive_storages``, ``adaptive_samples`` and
+    ``adaptive_steps`` or ``adaptive_caps`` (each after its twin: the same label).
     """
     out = []
     for method in grid.methods:
@@ -216,9 +234,18 @@ def configs(grid: Grid) -> list[Config]:
             steps = grid.steps if uses_steps(method) else (grid.steps[0],)
             plans = [("linear", ("triangle-id",), steps, 1)]
         for march, storages, steps, layers in plans:
+            adaptive_steps = grid.adaptive_caps if march == "hierarchical" else grid.adaptive_steps
             for key in storages:
                 storage, bits = storage_of(key)
                 for samples in grid.samples:
                     for st in steps:
                         out.append(Config(method, storage, bits, samples, st, march, layers))
+                        if (
+                            layers >= 2
+                            and key in grid.adaptive_storages
+                            and samples in grid.adaptive_samples
+                            and st in adaptive_steps
+                        ):
+                            cfg = Config(method, storage, bits, samples, st, march, layers, True)
+                            out.append(cfg)
     return interleaved(out)

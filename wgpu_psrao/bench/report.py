@@ -25,6 +25,7 @@ CSV_FIELDS = [
     "bits",
     "march",
     "layers",
+    "adaptive",
     "samples",
     "steps",
     "blur_radius",
@@ -160,11 +161,12 @@ DEFAULT_BLUR_RADIUS = Settings().blur_radius
 
 def describe(r: dict) -> str:
     """``4x16``: samples x steps; ``4x16 b2`` where the run's blur half-width is not
-    the default (Grid.blur_radii)."""
+    the default (Grid.blur_radii); ``8x16 adaptive`` for psrao's --adaptive."""
     steps = f"x{r['steps']}" if r["steps"] != "" else ""
+    adaptive = " adaptive" if r.get("adaptive") in (1, True) else ""
     blur = r.get("blur_radius", "")
     extra = f" b{blur}" if blur not in ("", None, DEFAULT_BLUR_RADIUS) else ""
-    return f"{r['samples']}{steps}{extra}"
+    return f"{r['samples']}{steps}{adaptive}{extra}"
 
 
 def describe_ours(r: dict) -> str:
@@ -405,7 +407,8 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
     if peel and gtao:
         out["default_half_gtao_peel"] = front_check(peel, gtao, 0.5)
         out["default_half_gtao_either"] = front_check(ours + peel, gtao, 0.5)
-    # thin: each two-layer configuration against the same one with one layer
+    # thin: each two-layer configuration against the same one with one layer (the
+    # --adaptive ones have no one-layer twin in the grid: describe() names them)
     sel = by_scene.get("thin", [])
     single = {(r["method"], describe(r)): r for r in sel}
     pairs = []

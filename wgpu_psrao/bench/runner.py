@@ -107,6 +107,7 @@ def settings_of(base, cfg: Config, width: int, height: int):
         steps=cfg.steps,
         march=cfg.march,
         layers=cfg.layers,
+        adaptive=cfg.adaptive,
     )
 
 
@@ -136,6 +137,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "bits": sum(cfg.bits) if cfg.storage == "packed" else "",
         "march": cfg.march_column,
         "layers": cfg.layers if cfg.method == "psrao" else "",
+        "adaptive": 1 if cfg.adaptive else "",
         "samples": cfg.samples,
         "steps": cfg.steps if uses_steps(cfg.method) else "",
         "blur_radius": settings.blur_radius if blurred else "",

@@ -122,10 +122,15 @@ class Pass:
 
 
 class ComputePass(Pass):
-    """A full-screen compute pass with 8x8 workgroups, over the image's grid or, for the
-    passes that build or read the G-buffer itself, the render grid (guard band included)."""
+    """A full-screen compute pass with square workgroups (8x8 unless ``workgroup`` says),
+    over the image's grid or, for the passes that build or read the G-buffer itself, the
+    render grid (guard band included)."""
 
     render_grid = False
+
+    def workgroup(self, plan: FramePlan) -> int:
+        """The side of the pass's square workgroups (its shader's @workgroup_size)."""
+        return 8
 
     def create_pipeline(self, r: Renderer, plan: FramePlan):
         import wgpu
@@ -148,5 +153,6 @@ class ComputePass(Pass):
         cp.set_pipeline(pipeline)
         cp.set_bind_group(0, bind_group)
         w, h = plan.render_size if self.render_grid else plan.size
-        cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
+        k = self.workgroup(plan)
+        cp.dispatch_workgroups((w + k - 1) // k, (h + k - 1) // k, 1)
         cp.end()

@@ -21,6 +21,11 @@ from .base import (
 
 FALLOFF_CODES = {"none": 0, "linear": 1, "quadratic": 2}
 
+#: --adaptive: the tile whose pixels' first directions decide whether a pixel marches
+#: its others (the AO shaders' ADAPTIVE workgroup size); chosen from a numpy model of
+#: the rule on the bench scenes at 4, 8 and 16 (docs/march.md)
+ADAPTIVE_TILE = 16
+
 HIZ_BINDINGS = [
     Binding(40, "hiz", "tex_float"),
     Binding(41, "hiz_patch", "tex_float"),
@@ -70,9 +75,15 @@ class AoPass(ComputePass):
         d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
         if plan.peel:
             d["PEEL"] = 1
+        if plan.adaptive:
+            d["ADAPTIVE"] = 1
         if plan.hiz:
             d["ITERATIONS"] = int(plan.view == "iterations")
         return d
+
+    def workgroup(self, plan) -> int:
+        # --adaptive: a tile shares its pixels' first directions through workgroup memory
+        return ADAPTIVE_TILE if plan.adaptive else 8
 
     def prepare(self, r, plan) -> None:
         if not plan.hiz:

@@ -334,64 +334,76 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
     return out;
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) gid: vec3u) {
-    var px: PsAoPixel;
-    if (!ps_ao_pixel(gid, &px)) {
-//!if ITERATIONS
-        let out = vec2i(gid.xy) - ps_guard();
-        if (all(out >= vec2i(0)) && all(vec2u(out) < ps_image_size())) {
-            textureStore(out_iterations, out, vec4f(0.0));
-        }
-//!endif
-        return;
-    }
-    let texel = px.texel;
+// What every direction of one pixel shares: the segment of each exactly as the
+// linear march builds it.
+struct PsHizRay {
+    o: vec3f,
+    basis: mat3x3f,
+    clip_o: vec4f,
+    s0: vec2f,
+    shift: vec2u,
+    own_id: u32,
+    cap: u32,
+    levels: u32,
+}
+
+// What one direction found: its occlusion weight (0: open), the traversal's
+// iterations and whether the cap cut it short.
+struct PsHizDirection {
+    weight: f32,
+    iterations: u32,
+    cut: bool,
+}
+
+fn ps_hiz_ray(gid: vec3u, px: PsAoPixel) -> PsHizRay {
     let p = px.position.xyz;
     let n = px.normal.xyz;
-    let own_id = ps_load_id(texel);
-    let basis = ps_onb(n);
-    let r = ps_frame.radius;
-    let fsize = vec2f(ps_frame.size);
-
-    // The segment of each direction exactly as the linear march builds it.
     let o = p + n * ps_origin_offset(p);
     let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
-    let s0 = ps_clip_to_pixel(clip_o, fsize);
+    return PsHizRay(
+        o,
+        ps_onb(n),
+        clip_o,
+        ps_clip_to_pixel(clip_o, vec2f(ps_frame.size)),
+        ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise),
+        ps_load_id(px.texel),
+        max(ps_frame_counts.steps, 1u),
+        ps_frame_counts.hiz_levels,
+    );
+}
 
-    let shift = ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise);
-    let samples = max(ps_frame_counts.samples, 1u);
-    let cap = max(ps_frame_counts.steps, 1u);
-    let levels = ps_frame_counts.hiz_levels;
-    // Accumulation frame k continues the pixel's sequence at k * N (as ao_pass.wgsl).
-    let first = ps_frame_counts.frame_index * samples;
-    var occlusion = 0.0;
-    var iterations = 0u;
-    var cut = 0u;
-    for (var i = 0u; i < samples; i++) {
-        let w = basis * ps_cosine_hemisphere(ps_r2(first + i, shift));
-        let end = ps_march_end(o, w, r, clip_o, s0, fsize);
-        let reach = end.reach;
-        let clip_e = end.clip_e;
-        let se = end.se;
-        let g = end.g;
-        // The clipped end as a point of the ray.
-        let l = ps_ray_fraction(g, clip_o.w, clip_e.w);
-        let d = (se - s0) * g;
-        let inv_d = select(vec2f(0.0), 1.0 / d, d != vec2f(0.0));
-        let wb = mix(clip_o.w, clip_e.w, l);
-        let seg = PsSegment(o, w, s0, d, inv_d, clip_o.w, wb, reach * l, 1.0 / clip_o.w, 1.0 / wb);
-        if (!(seg.tb > 0.0)) {
-            continue;  // nothing of the segment is on screen in front of the eye
-        }
-        let res = ps_march_hiz(seg, own_id, r, cap, levels);
-        iterations += res.iterations;
-        if (res.t > 0.0) {
-            occlusion += ps_hit_weight(res.t, r);
-        }
-        cut += select(0u, 1u, res.cut);
+// Direction j of the pixel's sequence.
+fn ps_hiz_direction(ray: PsHizRay, j: u32) -> PsHizDirection {
+    let o = ray.o;
+    let clip_o = ray.clip_o;
+    let s0 = ray.s0;
+    let r = ps_frame.radius;
+    let w = ray.basis * ps_cosine_hemisphere(ps_r2(j, ray.shift));
+    let end = ps_march_end(o, w, r, clip_o, s0, vec2f(ps_frame.size));
+    let reach = end.reach;
+    let clip_e = end.clip_e;
+    let se = end.se;
+    let g = end.g;
+    // The clipped end as a point of the ray.
+    let l = ps_ray_fraction(g, clip_o.w, clip_e.w);
+    let d = (se - s0) * g;
+    let inv_d = select(vec2f(0.0), 1.0 / d, d != vec2f(0.0));
+    let wb = mix(clip_o.w, clip_e.w, l);
+    let seg = PsSegment(o, w, s0, d, inv_d, clip_o.w, wb, reach * l, 1.0 / clip_o.w, 1.0 / wb);
+    if (!(seg.tb > 0.0)) {
+        return PsHizDirection(0.0, 0u, false);  // nothing of it on screen in front of the eye
     }
-    let ao = clamp(1.0 - occlusion / f32(samples), 0.0, 1.0);
+    let res = ps_march_hiz(seg, ray.own_id, r, ray.cap, ray.levels);
+    var weight = 0.0;
+    if (res.t > 0.0) {
+        weight = ps_hit_weight(res.t, r);
+    }
+    return PsHizDirection(weight, res.iterations, res.cut);
+}
+
+// The pixel's AO from `n` directions, and what the march counts.
+fn ps_hiz_store(px: PsAoPixel, occlusion: f32, n: u32, iterations: u32, cut: u32) {
+    let ao = clamp(1.0 - occlusion / f32(n), 0.0, 1.0);
     textureStore(out_ao, px.out, vec4f(ao));
     if (cut > 0u) {
         atomicAdd(&ps_march_stats.cut_short, cut);
@@ -399,6 +411,88 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     atomicAdd(&ps_march_stats.pixels, 1u);
     atomicMax(&ps_march_stats.max_iterations, iterations);
 //!if ITERATIONS
-    textureStore(out_iterations, px.out, vec4f(f32(iterations) / f32(samples)));
+    textureStore(out_iterations, px.out, vec4f(f32(iterations) / f32(n)));
 //!endif
 }
+
+// Outside the covered pixels: no iterations (inside the image).
+fn ps_hiz_uncovered(gid: vec3u) {
+//!if ITERATIONS
+    let out = vec2i(gid.xy) - ps_guard();
+    if (all(out >= vec2i(0)) && all(vec2u(out) < ps_image_size())) {
+        textureStore(out_iterations, out, vec4f(0.0));
+    }
+//!endif
+}
+
+//!if ADAPTIVE
+// How many pixels of this workgroup found their first direction occluded (as
+// ao_pass.wgsl's ADAPTIVE).
+var<workgroup> ps_first_hits: atomic<u32>;
+
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_index) li: u32) {
+    // Workgroup memory starts undefined on some drivers (lavapipe: garbage), so zero it.
+    if (li == 0u) {
+        atomicStore(&ps_first_hits, 0u);
+    }
+    workgroupBarrier();
+    var px: PsAoPixel;
+    let covered = ps_ao_pixel(gid, &px);  // no return before the barrier
+    let samples = max(ps_frame_counts.samples, 1u);
+    let first = ps_frame_counts.frame_index * samples;
+    var ray: PsHizRay;
+    var occlusion = 0.0;
+    var iterations = 0u;
+    var cut = 0u;
+    var own_hit = 0u;
+    if (covered) {
+        ray = ps_hiz_ray(gid, px);
+        let d = ps_hiz_direction(ray, first);
+        occlusion = d.weight;
+        iterations = d.iterations;
+        cut = select(0u, 1u, d.cut);
+        if (occlusion > 0.0) {
+            own_hit = 1u;
+            atomicAdd(&ps_first_hits, 1u);
+        }
+    }
+    workgroupBarrier();
+    let others = atomicLoad(&ps_first_hits) - own_hit;
+    if (!covered) {
+        ps_hiz_uncovered(gid);
+        return;
+    }
+    let n = select(samples, 1u, others == 0u);
+    for (var i = 1u; i < n; i++) {
+        let d = ps_hiz_direction(ray, first + i);
+        occlusion += d.weight;
+        iterations += d.iterations;
+        cut += select(0u, 1u, d.cut);
+    }
+    ps_hiz_store(px, occlusion, n, iterations, cut);
+}
+//!else
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+    var px: PsAoPixel;
+    if (!ps_ao_pixel(gid, &px)) {
+        ps_hiz_uncovered(gid);
+        return;
+    }
+    let ray = ps_hiz_ray(gid, px);
+    let samples = max(ps_frame_counts.samples, 1u);
+    // Accumulation frame k continues the pixel's sequence at k * N (as ao_pass.wgsl).
+    let first = ps_frame_counts.frame_index * samples;
+    var occlusion = 0.0;
+    var iterations = 0u;
+    var cut = 0u;
+    for (var i = 0u; i < samples; i++) {
+        let d = ps_hiz_direction(ray, first + i);
+        occlusion += d.weight;
+        iterations += d.iterations;
+        cut += select(0u, 1u, d.cut);
+    }
+    ps_hiz_store(px, occlusion, samples, iterations, cut);
+}
+//!endif

@@ -122,8 +122,8 @@ class Settings:
         shader=True,
         help="psrao: march a pixel's directions after the first only where another pixel of "
         "its 16x16 tile found its first one occluded; an open tile's pixels keep the first "
-        "alone (the count does not depend on the pixel's own directions, so its estimate "
-        "stays unbiased; docs/march.md)",
+        "alone (the count reads the other pixels' directions, not the pixel's own, so the "
+        "estimate stays unbiased; docs/march.md)",
     )
     guard_band: int = setting(
         -1,

@@ -426,39 +426,27 @@ fn ps_hiz_uncovered(gid: vec3u) {
 }
 
 //!if ADAPTIVE
-// How many pixels of this workgroup found their first direction occluded (as
-// ao_pass.wgsl's ADAPTIVE).
-var<workgroup> ps_first_hits: atomic<u32>;
+//! include "lib_adaptive.wgsl"
 
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_index) li: u32) {
-    // Workgroup memory starts undefined on some drivers (lavapipe: garbage), so zero it.
-    if (li == 0u) {
-        atomicStore(&ps_first_hits, 0u);
-    }
-    workgroupBarrier();
+    ps_tile_start(li);
     var px: PsAoPixel;
-    let covered = ps_ao_pixel(gid, &px);  // no return before the barrier
+    let covered = ps_ao_pixel(gid, &px);  // no return before the barriers
     let samples = max(ps_frame_counts.samples, 1u);
     let first = ps_frame_counts.frame_index * samples;
     var ray: PsHizRay;
     var occlusion = 0.0;
     var iterations = 0u;
     var cut = 0u;
-    var own_hit = 0u;
     if (covered) {
         ray = ps_hiz_ray(gid, px);
         let d = ps_hiz_direction(ray, first);
         occlusion = d.weight;
         iterations = d.iterations;
         cut = select(0u, 1u, d.cut);
-        if (occlusion > 0.0) {
-            own_hit = 1u;
-            atomicAdd(&ps_first_hits, 1u);
-        }
     }
-    workgroupBarrier();
-    let others = atomicLoad(&ps_first_hits) - own_hit;
+    let others = ps_tile_others(occlusion > 0.0);
     if (!covered) {
         ps_hiz_uncovered(gid);
         return;

@@ -1,0 +1,69 @@
+"""Benchmark: psrao's --adaptive against every direction, in turn, on the bench scenes.
+
+    python benchmarks/adaptive.py [--scenes default,bunny,thin,open] [--march linear]
+                                  [--rounds 3] [--frames 5] [--rays 1024]
+
+192x144, two layers, float storage, the scene's own blur, 4 and 8 directions (16
+steps, or the hierarchical march's cap 64): per configuration the AO pass's median
+over the rounds (each round times both variants, so drift hits them alike), its
+range, the sum of the passes, and the MAE (bias) after the blur against the Embree
+reference at the same points. docs/march.md, "Directions where they are needed".
+Not a test: nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+
+from common import scene_names, scenes_with_reference
+
+from wgpu_psrao.bench.runner import errors, timed_frames
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenes", default="default,bunny,thin,open")
+    ap.add_argument("--march", default="linear", choices=("linear", "hierarchical"))
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--rays", type=int, default=1024)
+    args = ap.parse_args()
+    steps = 16 if args.march == "linear" else 64
+    print("| scene | directions | every direction: AO ms, sum ms, MAE (bias) | adaptive |")
+    print("|---|---:|---|---|")
+    for name, base, r, ref, mask in scenes_with_reference(
+        scene_names(args.scenes), 192, 144, args.rays
+    ):
+        for n in (4, 8):
+            out: dict[bool, dict] = {}
+            for _ in range(args.rounds):
+                for adaptive in (False, True):
+                    s = base.replace(
+                        width=192,
+                        height=144,
+                        layers=2,
+                        storage="float",
+                        samples=n,
+                        steps=steps,
+                        march=args.march,
+                        adaptive=adaptive,
+                    )
+                    t = timed_frames(r, s, args.frames, outputs=("ao", "surface"))
+                    e = errors(r.ao(blurred=s.blur), ref.ao, mask & r.surface()[0])
+                    o = out.setdefault(adaptive, {"ao": [], "sum": [], "err": e})
+                    o["ao"].append(t["passes"]["ao"])
+                    o["sum"].append(t["sum_pass_ms"])
+            cells = []
+            for adaptive in (False, True):
+                o = out[adaptive]
+                ao, e = o["ao"], o["err"]
+                cells.append(
+                    f"{statistics.median(ao):.1f} [{min(ao):.1f} .. {max(ao):.1f}], "
+                    f"{statistics.median(o['sum']):.1f}, {e['mae']:.4f} ({e['bias']:+.4f})"
+                )
+            print(f"| {name} | {n} | " + " | ".join(cells) + " |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -334,19 +334,6 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
     return out;
 }
 
-// What every direction of one pixel shares: the segment of each exactly as the
-// linear march builds it.
-struct PsHizRay {
-    o: vec3f,
-    basis: mat3x3f,
-    clip_o: vec4f,
-    s0: vec2f,
-    shift: vec2u,
-    own_id: u32,
-    cap: u32,
-    levels: u32,
-}
-
 // What one direction found: its occlusion weight (0: open), the traversal's
 // iterations and whether the cap cut it short.
 struct PsHizDirection {
@@ -355,25 +342,8 @@ struct PsHizDirection {
     cut: bool,
 }
 
-fn ps_hiz_ray(gid: vec3u, px: PsAoPixel) -> PsHizRay {
-    let p = px.position.xyz;
-    let n = px.normal.xyz;
-    let o = p + n * ps_origin_offset(p);
-    let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
-    return PsHizRay(
-        o,
-        ps_onb(n),
-        clip_o,
-        ps_clip_to_pixel(clip_o, vec2f(ps_frame.size)),
-        ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise),
-        ps_load_id(px.texel),
-        max(ps_frame_counts.steps, 1u),
-        ps_frame_counts.hiz_levels,
-    );
-}
-
 // Direction j of the pixel's sequence.
-fn ps_hiz_direction(ray: PsHizRay, j: u32) -> PsHizDirection {
+fn ps_hiz_direction(ray: PsAoRay, j: u32) -> PsHizDirection {
     let o = ray.o;
     let clip_o = ray.clip_o;
     let s0 = ray.s0;
@@ -393,7 +363,7 @@ fn ps_hiz_direction(ray: PsHizRay, j: u32) -> PsHizDirection {
     if (!(seg.tb > 0.0)) {
         return PsHizDirection(0.0, 0u, false);  // nothing of it on screen in front of the eye
     }
-    let res = ps_march_hiz(seg, ray.own_id, r, ray.cap, ray.levels);
+    let res = ps_march_hiz(seg, ray.own_id, r, ray.steps, ps_frame_counts.hiz_levels);
     var weight = 0.0;
     if (res.t > 0.0) {
         weight = ps_hit_weight(res.t, r);
@@ -401,17 +371,30 @@ fn ps_hiz_direction(ray: PsHizRay, j: u32) -> PsHizDirection {
     return PsHizDirection(weight, res.iterations, res.cut);
 }
 
+// A pixel's sum over its directions so far.
+struct PsHizSum {
+    occlusion: f32,
+    iterations: u32,
+    cut: u32,
+}
+
+fn ps_hiz_add(sum: ptr<function, PsHizSum>, d: PsHizDirection) {
+    (*sum).occlusion += d.weight;
+    (*sum).iterations += d.iterations;
+    (*sum).cut += select(0u, 1u, d.cut);
+}
+
 // The pixel's AO from `n` directions, and what the march counts.
-fn ps_hiz_store(px: PsAoPixel, occlusion: f32, n: u32, iterations: u32, cut: u32) {
-    let ao = clamp(1.0 - occlusion / f32(n), 0.0, 1.0);
+fn ps_hiz_store(px: PsAoPixel, sum: PsHizSum, n: u32) {
+    let ao = clamp(1.0 - sum.occlusion / f32(n), 0.0, 1.0);
     textureStore(out_ao, px.out, vec4f(ao));
-    if (cut > 0u) {
-        atomicAdd(&ps_march_stats.cut_short, cut);
+    if (sum.cut > 0u) {
+        atomicAdd(&ps_march_stats.cut_short, sum.cut);
     }
     atomicAdd(&ps_march_stats.pixels, 1u);
-    atomicMax(&ps_march_stats.max_iterations, iterations);
+    atomicMax(&ps_march_stats.max_iterations, sum.iterations);
 //!if ITERATIONS
-    textureStore(out_iterations, px.out, vec4f(f32(iterations) / f32(n)));
+    textureStore(out_iterations, px.out, vec4f(f32(sum.iterations) / f32(n)));
 //!endif
 }
 
@@ -435,30 +418,22 @@ fn main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_ind
     let covered = ps_ao_pixel(gid, &px);  // no return before the barriers
     let samples = max(ps_frame_counts.samples, 1u);
     let first = ps_frame_counts.frame_index * samples;
-    var ray: PsHizRay;
-    var occlusion = 0.0;
-    var iterations = 0u;
-    var cut = 0u;
+    var ray: PsAoRay;
+    var sum = PsHizSum(0.0, 0u, 0u);
     if (covered) {
-        ray = ps_hiz_ray(gid, px);
-        let d = ps_hiz_direction(ray, first);
-        occlusion = d.weight;
-        iterations = d.iterations;
-        cut = select(0u, 1u, d.cut);
+        ray = ps_ao_ray(gid, px);
+        ps_hiz_add(&sum, ps_hiz_direction(ray, first));
     }
-    let others = ps_tile_others(occlusion > 0.0);
+    let others = ps_tile_others(sum.occlusion > 0.0);
     if (!covered) {
         ps_hiz_uncovered(gid);
         return;
     }
     let n = select(samples, 1u, others == 0u);
     for (var i = 1u; i < n; i++) {
-        let d = ps_hiz_direction(ray, first + i);
-        occlusion += d.weight;
-        iterations += d.iterations;
-        cut += select(0u, 1u, d.cut);
+        ps_hiz_add(&sum, ps_hiz_direction(ray, first + i));
     }
-    ps_hiz_store(px, occlusion, n, iterations, cut);
+    ps_hiz_store(px, sum, n);
 }
 //!else
 @compute @workgroup_size(8, 8)
@@ -468,19 +443,14 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         ps_hiz_uncovered(gid);
         return;
     }
-    let ray = ps_hiz_ray(gid, px);
+    let ray = ps_ao_ray(gid, px);
     let samples = max(ps_frame_counts.samples, 1u);
     // Accumulation frame k continues the pixel's sequence at k * N (as ao_pass.wgsl).
     let first = ps_frame_counts.frame_index * samples;
-    var occlusion = 0.0;
-    var iterations = 0u;
-    var cut = 0u;
+    var sum = PsHizSum(0.0, 0u, 0u);
     for (var i = 0u; i < samples; i++) {
-        let d = ps_hiz_direction(ray, first + i);
-        occlusion += d.weight;
-        iterations += d.iterations;
-        cut += select(0u, 1u, d.cut);
+        ps_hiz_add(&sum, ps_hiz_direction(ray, first + i));
     }
-    ps_hiz_store(px, occlusion, samples, iterations, cut);
+    ps_hiz_store(px, sum, samples);
 }
 //!endif

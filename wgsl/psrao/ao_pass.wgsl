@@ -18,18 +18,6 @@
 //! include "lib_layers.wgsl"
 //!endif
 
-// What every direction of one pixel shares.
-struct PsAoRay {
-    o: vec3f,  // the origin, offset along the normal
-    basis: mat3x3f,
-    clip_o: vec4f,
-    s0: vec2f,
-    shift: vec2u,
-    h: u32,
-    own_id: u32,
-    steps: u32,
-}
-
 // The occlusion weight of direction j of the pixel's sequence (0: open): march the
 // segment o -> o + R w for S steps, testing the triangle stored at each.
 fn ps_march_direction(ray: PsAoRay, j: u32) -> f32 {
@@ -126,25 +114,6 @@ fn ps_march_direction(ray: PsAoRay, j: u32) -> f32 {
         return 0.0;  // off screen, or every step taken
     }
     return 0.0;  // not reached: every path through the loop returns (naga wants it)
-}
-
-// The pixel's set-up: its origin, frame and noise.
-fn ps_ao_ray(gid: vec3u, px: PsAoPixel) -> PsAoRay {
-    let p = px.position.xyz;
-    let n = px.normal.xyz;
-    // Offset along the geometric normal by the error bound (lib_frame.wgsl).
-    let o = p + n * ps_origin_offset(p);
-    let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
-    return PsAoRay(
-        o,
-        ps_onb(n),
-        clip_o,
-        ps_clip_to_pixel(clip_o, vec2f(ps_frame.size)),
-        ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise),
-        ps_hash3(gid.x, gid.y, ps_frame.seed),
-        ps_load_triangle(px.texel).id,
-        max(ps_frame_counts.steps, 1u),
-    );
 }
 
 //!if ADAPTIVE

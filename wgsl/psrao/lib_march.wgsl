@@ -1,7 +1,10 @@
-// What both psrao marches share: the march segment clipped to the screen.
+// What both psrao marches share: each pixel's set-up and the march segment clipped
+// to the screen. The pass includes a storage file (storage_*.wgsl: ps_load_id).
 //! include "lib_math.wgsl"
 //! include "lib_frame.wgsl"
 //! include "lib_camera.wgsl"
+//! include "lib_ao.wgsl"
+//! include "lib_sampling.wgsl"
 
 // Largest f in [0, 1] with a + f (b - a) inside [0, size] (Liang-Barsky, with
 // a inside). Positive-form tests, so a NaN end point gives 0 (no march).
@@ -53,4 +56,35 @@ fn ps_march_end(o: vec3f, w: vec3f, r: f32, clip_o: vec4f, s0: vec2f, fsize: vec
     }
     let se = ps_clip_to_pixel(clip_e, fsize);
     return PsMarchEnd(reach, clip_e, se, ps_clip_to_rect(s0, se, fsize));
+}
+
+// What every direction of one pixel shares, in either march.
+struct PsAoRay {
+    o: vec3f,  // the origin, offset along the normal
+    basis: mat3x3f,
+    clip_o: vec4f,
+    s0: vec2f,
+    shift: vec2u,
+    h: u32,  // the pixel's hash: the linear march's step jitter
+    own_id: u32,
+    steps: u32,  // the linear march's steps, the hierarchical march's iteration cap
+}
+
+// The pixel's set-up: its origin, frame and noise.
+fn ps_ao_ray(gid: vec3u, px: PsAoPixel) -> PsAoRay {
+    let p = px.position.xyz;
+    let n = px.normal.xyz;
+    // Offset along the geometric normal by the error bound (lib_frame.wgsl).
+    let o = p + n * ps_origin_offset(p);
+    let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
+    return PsAoRay(
+        o,
+        ps_onb(n),
+        clip_o,
+        ps_clip_to_pixel(clip_o, vec2f(ps_frame.size)),
+        ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise),
+        ps_hash3(gid.x, gid.y, ps_frame.seed),
+        ps_load_id(px.texel),
+        max(ps_frame_counts.steps, 1u),
+    );
 }

@@ -44,10 +44,12 @@ class Grid:
     peel_storages: tuple[str, ...] = ("packed32", "float")
     # psrao with two and three layers again with --adaptive (directions after the first
     # only in tiles that need them) over these storages, sample counts, steps and caps:
-    # where a pixel marches more than one direction and enough steps to pay for it
-    adaptive_storages: tuple[str, ...] = ("float",)
-    adaptive_samples: tuple[int, ...] = (4, 8, 16, 32, 64)
-    adaptive_steps: tuple[int, ...] = (16, 32)
+    # where a pixel marches more than one direction. Four steps and packed32 too: the
+    # bunny's cheapest two-layer frames are 2x4 and 4x4 (192x144, in turn: float 4x4
+    # AO 10.5 ms MAE 0.0099, 8x4 adaptive 10.5 ms 0.0089, packed32 4x4 adaptive 7.7 ms 0.0104)
+    adaptive_storages: tuple[str, ...] = ("float", "packed32")
+    adaptive_samples: tuple[int, ...] = (2, 4, 8, 16, 32, 64)
+    adaptive_steps: tuple[int, ...] = (4, 16, 32)
     adaptive_caps: tuple[int, ...] = (64, 256)
     # the blur half-widths each configuration's AO is blurred with again, besides its
     # scene's own (no method's best is one half-width: docs/bench.md, "Known limits")

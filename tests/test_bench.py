@@ -46,6 +46,33 @@ def test_configs_cover_the_grid():
     assert min(full.triangle_counts) <= 1_000 and max(full.triangle_counts) >= 1_000_000
 
 
+def test_adaptive_runs_are_the_layered_twins_of_the_adaptive_grid():
+    """Every --adaptive configuration has its twin without it, and they are exactly the
+    layered ones over the grid's adaptive storages, samples and steps (caps)."""
+    full = bench.FULL
+    cfgs = bench.configs(full)
+    adaptive = [c for c in cfgs if c.adaptive]
+    plain = [c for c in cfgs if not c.adaptive]
+    assert all(replace(c, adaptive=False) in plain for c in adaptive)
+    assert all(c.method == "psrao" and c.layers >= 2 for c in adaptive)
+    for march, steps in (("linear", full.adaptive_steps), ("hierarchical", full.adaptive_caps)):
+        got = {
+            (c.label.split("/")[-1], c.samples, c.steps, c.layers)
+            for c in adaptive
+            if c.march == march
+        }
+        want = {
+            (key, n, st, layers)
+            for key in full.adaptive_storages
+            for n in full.adaptive_samples
+            for st in steps
+            for layers in (2, 3)
+        }
+        assert got == want, march
+    # the bunny's cheapest layered frames are 2 x 4: the grid reaches down to them
+    assert min(full.adaptive_samples) == 2 and min(full.adaptive_steps) == 4
+
+
 def test_configs_run_interleaved_so_drift_falls_on_every_method():
     for cfgs in (bench.configs(bench.FULL), bench.density_configs(bench.FULL)):
         labels = list(dict.fromkeys(c.label for c in cfgs))

@@ -1,11 +1,13 @@
 """Benchmark: psrao's --adaptive against every direction, in turn, on the bench scenes.
 
     python benchmarks/adaptive.py [--scenes default,bunny,thin,open] [--march linear]
+                                  [--directions 4,8] [--steps 16] [--storage float]
                                   [--rounds 3] [--frames 5] [--rays 1024]
 
-192x144, two layers, float storage, the scene's own blur, 4 and 8 directions (16
-steps, or the hierarchical march's cap 64): per configuration the AO pass's median
-over the rounds (each round times both variants, so drift hits them alike), its
+192x144, two layers, the scene's own blur, float storage, 4 and 8 directions,
+16 steps (or the hierarchical march's cap 64; --steps sets either): per
+configuration the AO pass's median over the rounds (each round times both
+variants, so drift hits them alike), its
 range, the sum of the passes, and the MAE (bias) after the blur against the Embree
 reference at the same points. docs/march.md, "Directions where they are needed".
 Not a test: nothing is asserted.
@@ -28,14 +30,18 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--frames", type=int, default=5)
     ap.add_argument("--rays", type=int, default=1024)
+    ap.add_argument("--directions", default="4,8")
+    ap.add_argument("--steps", type=int, default=0, help="0: 16, or the cap 64")
+    ap.add_argument("--storage", default="float", choices=("packed", "float", "triangle-id"))
     args = ap.parse_args()
-    steps = 16 if args.march == "linear" else 64
+    steps = args.steps or (16 if args.march == "linear" else 64)
+    directions = [int(n) for n in args.directions.split(",")]
     print("| scene | directions | every direction: AO ms, sum ms, MAE (bias) | adaptive |")
     print("|---|---:|---|---|")
     for name, base, r, ref, mask in scenes_with_reference(
         scene_names(args.scenes), 192, 144, args.rays
     ):
-        for n in (4, 8):
+        for n in directions:
             out: dict[bool, dict] = {}
             for _ in range(args.rounds):
                 for adaptive in (False, True):
@@ -43,7 +49,7 @@ def main() -> None:
                         width=192,
                         height=144,
                         layers=2,
-                        storage="float",
+                        storage=args.storage,
                         samples=n,
                         steps=steps,
                         march=args.march,

@@ -17,11 +17,10 @@ nothing is asserted; a bad setting exits 2 with one line naming it.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 
-from common import scene_names, scenes_with_reference
+from common import in_turn_parser, scene_names, scenes_with_reference
 
 from wgpu_psrao.bench.runner import errors, timed_frames
 from wgpu_psrao.errors import PsraoError, culprit
@@ -50,13 +49,10 @@ def parse_config(text: str) -> dict:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = in_turn_parser(__doc__)
     ap.add_argument("configs", nargs="+", metavar="CONFIG")
-    ap.add_argument("--scenes", default="default")
-    ap.add_argument("--size", default="192x144")
-    ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--frames", type=int, default=3)
     ap.add_argument("--rays", type=int, default=1024)
+    ap.set_defaults(scenes="default", rounds=3, frames=3)
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
     try:

@@ -7,10 +7,9 @@
 192x144, two layers, the scene's own blur, float storage, 4 and 8 directions,
 16 steps (or the hierarchical march's cap 64; --steps sets either): per
 configuration the AO pass's median over the rounds (each round times both
-variants, so drift hits them alike), its
-range, the sum of the passes, and the MAE (bias) after the blur against the Embree
-reference at the same points. docs/march.md, "Directions where they are needed".
-Not a test: nothing is asserted.
+variants, so drift hits them alike), its range, the sum of the passes, and the
+MAE (bias) after the blur against the Embree reference at the same points.
+docs/march.md, "Directions where they are needed". Not a test: nothing is asserted.
 """
 
 from __future__ import annotations
@@ -18,9 +17,7 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from common import scene_names, scenes_with_reference
-
-from wgpu_psrao.bench.runner import errors, timed_frames
+from common import measured_in_turn, scene_names, scenes_with_reference
 
 
 def main() -> None:
@@ -42,27 +39,21 @@ def main() -> None:
         scene_names(args.scenes), 192, 144, args.rays
     ):
         for n in directions:
-            out: dict[bool, dict] = {}
-            for _ in range(args.rounds):
-                for adaptive in (False, True):
-                    s = base.replace(
-                        width=192,
-                        height=144,
-                        layers=2,
-                        storage=args.storage,
-                        samples=n,
-                        steps=steps,
-                        march=args.march,
-                        adaptive=adaptive,
-                    )
-                    t = timed_frames(r, s, args.frames, outputs=("ao", "surface"))
-                    e = errors(r.ao(blurred=s.blur), ref.ao, mask & r.surface()[0])
-                    o = out.setdefault(adaptive, {"ao": [], "sum": [], "err": e})
-                    o["ao"].append(t["passes"]["ao"])
-                    o["sum"].append(t["sum_pass_ms"])
+            settings = [
+                base.replace(
+                    width=192,
+                    height=144,
+                    layers=2,
+                    storage=args.storage,
+                    samples=n,
+                    steps=steps,
+                    march=args.march,
+                    adaptive=adaptive,
+                )
+                for adaptive in (False, True)
+            ]
             cells = []
-            for adaptive in (False, True):
-                o = out[adaptive]
+            for o in measured_in_turn(r, ref, mask, settings, args.rounds, args.frames):
                 ao, e = o["ao"], o["err"]
                 cells.append(
                     f"{statistics.median(ao):.1f} [{min(ao):.1f} .. {max(ao):.1f}], "

@@ -10,7 +10,7 @@ from collections.abc import Iterator
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
-from wgpu_psrao.bench.runner import reference, timed_frames
+from wgpu_psrao.bench.runner import errors, reference, timed_frames
 from wgpu_psrao.bench.scenes import BUNNY
 
 
@@ -59,6 +59,22 @@ def passes_in_turn(
                 ms = times[(v, p)]
                 cells.append(f"{statistics.median(ms):.1f} [{min(ms):.1f} .. {max(ms):.1f}]")
             yield name, r.triangle_count, v, cells
+
+
+def measured_in_turn(r, ref, mask, settings: list, rounds: int, frames: int) -> list[dict]:
+    """Per entry of ``settings``, all rendered in turn ``rounds`` times (so drift hits
+    them alike): each round's AO pass and sum of the passes in ms ("ao", "sum") and the
+    errors after the blur against ``ref`` where ``mask`` and the frame are covered
+    ("err", taken in the first round: the AO is the same every round)."""
+    out: list[dict] = [{"ao": [], "sum": []} for _ in settings]
+    for k in range(rounds):
+        for s, o in zip(settings, out, strict=True):
+            t = timed_frames(r, s, frames, outputs=("ao", "surface"))
+            if k == 0:
+                o["err"] = errors(r.ao(blurred=s.blur), ref.ao, mask & r.surface()[0])
+            o["ao"].append(t["passes"]["ao"])
+            o["sum"].append(t["sum_pass_ms"])
+    return out
 
 
 def in_turn_parser(doc: str) -> argparse.ArgumentParser:

@@ -20,9 +20,8 @@ from __future__ import annotations
 import statistics
 import sys
 
-from common import in_turn_parser, scene_names, scenes_with_reference
+from common import in_turn_parser, measured_in_turn, scene_names, scenes_with_reference
 
-from wgpu_psrao.bench.runner import errors, timed_frames
 from wgpu_psrao.errors import PsraoError, culprit
 from wgpu_psrao.settings import Settings
 
@@ -31,7 +30,7 @@ def parse_config(text: str) -> dict:
     """``a=1,b=x`` -> {"a": 1, "b": "x"}: ints, floats and true/false as such."""
     out: dict = {}
     for part in filter(None, text.split(",")):
-        key, sep, raw = part.partition("=")
+        key, sep, raw = (x.strip() for x in part.partition("="))
         if not sep:
             raise culprit(f"CONFIG {text!r}", f"'{part}' is not NAME=VALUE")
         value: object = raw
@@ -44,7 +43,7 @@ def parse_config(text: str) -> dict:
                     break
                 except ValueError:
                     pass
-        out[key.strip()] = value
+        out[key] = value
     return out
 
 
@@ -64,13 +63,7 @@ def main() -> int:
         print("|---|---|---:|---:|---:|---:|")
         for name, base, r, ref, mask in runs:
             settings = [base.replace("CONFIG", width=w, height=h, **c) for c in configs]
-            out: list[dict] = [{"ao": [], "sum": []} for _ in configs]
-            for _ in range(args.rounds):
-                for s, o in zip(settings, out, strict=True):
-                    t = timed_frames(r, s, args.frames, outputs=("ao", "surface"))
-                    o["err"] = errors(r.ao(blurred=s.blur), ref.ao, mask & r.surface()[0])
-                    o["ao"].append(t["passes"]["ao"])
-                    o["sum"].append(t["sum_pass_ms"])
+            out = measured_in_turn(r, ref, mask, settings, args.rounds, args.frames)
             for text, o in zip(args.configs, out, strict=True):
                 sums, e = o["sum"], o["err"]
                 print(

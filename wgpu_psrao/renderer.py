@@ -196,7 +196,6 @@ class Renderer:
         self.scene = scene
         self.camera = scene.camera
         self._positions64 = positions
-        self._indices = indices  # as uploaded (welded where positions were): clusters.py
         self._bounds = (positions.min(axis=0), positions.max(axis=0))
         self.triangle_count = int(indices.shape[0])
         self.mesh_offsets = offsets

@@ -121,22 +121,7 @@ MARCH_STATS = StructSpec(
     ),
 )
 
-# A cluster of 64 triangles of the compute back and peel passes (clusters.py).
-CLUSTER = StructSpec(
-    "PsCluster",
-    (
-        ("offset", "vec3f", "bounding sphere centre minus the anchor vertex, world units"),
-        ("radius", "f32", "bounding sphere radius, world units"),
-        ("axis", "vec3f", "unit axis of the members' outward normals"),
-        ("sin_cone", "f32", "sine of the cone's half-angle; 2: never culled"),
-        ("anchor", "u32", "the vertex the centre is kept relative to (positions move)"),
-        ("pad0", "u32", ""),
-        ("pad1", "u32", ""),
-        ("pad2", "u32", ""),
-    ),
-)
-
-ALL_STRUCTS = (FRAME_PARAMS, MARCH_STATS, CLUSTER)
+ALL_STRUCTS = (FRAME_PARAMS, MARCH_STATS)
 
 
 def wgsl_structs() -> str:

@@ -194,9 +194,6 @@ BACK_KEY_BUFFER = Binding(40, "back_key", "storage_rw")
 BACK_DEPTH_BUFFER = Binding(40, "back_depth_bits", "storage_rw")
 BACK_WINNER_BUFFER = Binding(41, "back_winner", "storage_rw")
 BACK_BIG_LIST = Binding(42, "back_big", "storage_rw")
-# the triangles in cluster order and the clusters' cones (clusters.py)
-CLUSTER_ORDER = Binding(43, "cluster_order", "storage_ro")
-CLUSTERS = Binding(44, "clusters", "storage_ro")
 # WebGPU's default max-compute-workgroups-per-dimension: wider dispatches take rows
 MAX_GROUPS = 65535
 # the big-triangle dispatches' workgroups of 64 (the shader shares a big triangle's
@@ -233,7 +230,6 @@ class BackComputePass(BackTrianglePass):
         from .base import storage_bindings
 
         out = [FRAME_BINDING, *MESH_BINDINGS, SOLID_BINDING, FRONT_DEPTH_BINDING]
-        out += [CLUSTER_ORDER, CLUSTERS]
         return out + storage_bindings(plan.storage)  # the front layer's triangle ids
 
     def bindings(self, plan):
@@ -266,7 +262,6 @@ class BackComputePass(BackTrianglePass):
         import wgpu
 
         super().prepare(r, plan)
-        self.prepare_clusters(r)
         w, h = plan.render_size
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
         for b in self.atomics(plan):
@@ -276,27 +271,6 @@ class BackComputePass(BackTrianglePass):
         size = 4 * (r.triangle_count + 1)
         if BACK_BIG_LIST.resource not in r.res or r.res.get(BACK_BIG_LIST.resource).size < size:
             r.res.buffer(BACK_BIG_LIST.resource, size, usage)
-
-    def prepare_clusters(self, r) -> None:
-        """The triangles in cluster order and the clusters (clusters.py), once per scene
-        geometry; how many clusters hold closed meshes is kept for the dispatch."""
-        from .. import clusters
-
-        def build(scene):
-            codes = self._scene_data["tri_solid"][1]
-            self._clusters = clusters.triangle_clusters(
-                r._positions64, r._indices, codes, sort=clusters.SORT
-            )
-            return self._clusters[0]
-
-        self.scene_buffer(r, CLUSTER_ORDER.resource, build)
-        self.scene_buffer(r, CLUSTERS.resource, lambda scene: self._clusters[1])
-        self._cluster_groups = self.dispatched_clusters(*self._clusters[1:])
-
-    @staticmethod
-    def dispatched_clusters(records, closed: int) -> int:
-        """The back layer's candidates are closed meshes' triangles: their clusters alone."""
-        return closed
 
     def pipeline_key(self, plan) -> tuple:
         return (self.name, self.shader, tuple(sorted(self.defines(plan).items())))
@@ -328,7 +302,7 @@ class BackComputePass(BackTrianglePass):
         # One compute pass: WebGPU makes each dispatch's writes visible to the next.
         cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
         cp.set_bind_group(0, bind_group)
-        groups = self._cluster_groups  # one workgroup of 64 per cluster (clusters.py)
+        groups = (r.triangle_count + 63) // 64
         if self.cull_mode() is not None and groups:  # None: no closed mesh, nothing to find
             width = min(groups, MAX_GROUPS)
             # the depth phase, then the winner: each over every triangle, then the big ones
@@ -356,10 +330,6 @@ class PeelPass(BackComputePass):
 
     def cull_mode(self) -> str | None:
         return "none"  # every triangle is a candidate
-
-    @staticmethod
-    def dispatched_clusters(records, closed: int) -> int:
-        return len(records)  # open meshes' triangles are candidates too
 
     def bindings(self, plan):
         from ..frame import BACK

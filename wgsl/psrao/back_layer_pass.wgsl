@@ -22,10 +22,6 @@
 // whether or not it covers a pixel centre; the bunny's 69,666 triangles cost the
 // second raster pass as much as the first. Here a triangle that covers no pixel
 // centre costs its three vertex fetches and a bounds test.
-// The triangle dispatches run over clusters (clusters.py): workgroup k takes the
-// 64 triangles of cluster k of ps_cluster_order, and first tests the cluster's
-// normal cone: where every member faces the side this pass drops, the whole
-// workgroup returns before any vertex fetch.
 //! include "lib_frame.wgsl"
 //! include "lib_mesh.wgsl"
 //! include "lib_pack.wgsl"
@@ -47,9 +43,6 @@
 //!endif
 // The big triangles: [0] their count (cleared before the pass), then their indices.
 @group(0) @binding(42) var<storage, read_write> ps_back_big: array<atomic<u32>>;
-// The triangles in cluster order (NO_TRIANGLE pads a part), one record per 64.
-@group(0) @binding(43) var<storage, read> ps_cluster_order: array<u32>;
-@group(0) @binding(44) var<storage, read> ps_clusters: array<PsCluster>;
 
 //!if PEEL
 // The peel layer (--layers 3, PEEL): per pixel the nearest triangle of any mesh
@@ -215,7 +208,7 @@ fn leave_to_big(t: u32, lo_px: vec2f, hi_px: vec2f, walk: Walk) -> bool {
 // Triangle t, clipped to the near plane (w - z >= 0, which holds exactly where
 // w >= near > 0: camera.py's reverse-Z projection), as one or two triangles.
 fn triangle(t: u32, phase: u32, walk: Walk) {
-    if (t == NO_TRIANGLE || 3u * t + 2u >= arrayLength(&ps_indices)) {
+    if (3u * t + 2u >= arrayLength(&ps_indices)) {
         return;
     }
 //!if PEEL
@@ -283,52 +276,10 @@ fn triangle(t: u32, phase: u32, walk: Walk) {
     }
 }
 
-const CLUSTER_SIZE: u32 = 64u;
-const NO_TRIANGLE: u32 = 0xffffffffu;
-// A culled triangle's normal and its eye ray make an angle whose cosine is at least
-// half this (clusters.py): far from edge-on, where the screen area's sign is sure.
-const CONE_MARGIN: f32 = 0.02;
-
-// Whether every triangle of cluster k faces the eye (toward) or every one faces
-// away, for any normal in its cone at any point of its bounding sphere; the eye is
-// at the origin (camera-relative positions). With v the centre, d = axis . v,
-// s = |axis x v| and a the cone's half-angle, the largest n . p is at most
-// |v| cos(angle(axis, v) - a) + r = d cos a + s sin a + r, the smallest at least
-// d cos a - s sin a - r (meshoptimizer's cone test, bounded by the sphere).
-fn cluster_faces(k: u32, toward: bool) -> bool {
-    let c = ps_clusters[k];
-    if (!(c.sin_cone <= 1.0)) {
-        return false;  // never culled
-    }
-    let v = ps_mesh_vertex(c.anchor) + c.offset;
-    let d = dot(c.axis, v);
-    let s = sqrt(max(dot(v, v) - d * d, 0.0));
-    let cos_cone = sqrt(max(1.0 - c.sin_cone * c.sin_cone, 0.0));
-    let margin = CONE_MARGIN * length(v);
-    if (toward) {
-        return d * cos_cone + s * c.sin_cone + c.radius < -margin;  // every n . p < 0
-    }
-    return d * cos_cone - s * c.sin_cone - c.radius > margin;  // every n . p > 0
-}
-
-// The triangle of an invocation, or NO_TRIANGLE: dispatches are at most 65535 groups
-// wide, so more than 65535 clusters take rows of groups; a workgroup is one cluster.
+// The triangle of an invocation: dispatches are at most 65535 groups wide, so
+// more than 64 x 65535 triangles take rows of groups.
 fn triangle_of(gid: vec3u, groups: vec3u) -> u32 {
-    let i = gid.x + gid.y * groups.x * CLUSTER_SIZE;
-    if (i >= arrayLength(&ps_cluster_order)) {
-        return NO_TRIANGLE;
-    }
-//!if PEEL
-    // the peel layer drops closed meshes' back faces (open clusters are never culled)
-    if (cluster_faces(i / CLUSTER_SIZE, false)) {
-        return NO_TRIANGLE;
-    }
-//!else
-    if (cluster_faces(i / CLUSTER_SIZE, true)) {
-        return NO_TRIANGLE;  // front faces only: the back layer has none of them
-    }
-//!endif
-    return ps_cluster_order[i];
+    return gid.x + gid.y * groups.x * 64u;
 }
 
 // Every big triangle, its pixel centres dealt out over the dispatch's lanes.

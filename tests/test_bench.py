@@ -327,7 +327,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert float(r["mae"]) <= float(r["rmse"]) + 1e-9
         assert abs(float(r["bias"])) <= float(r["mae"]) + 1e-9
         assert 0 < int(r["pixels"]) <= int(r["width"]) * int(r["height"])
-        assert int(r["frames"]) >= 5
+        assert (int(r["frames"]), int(r["rounds"])) == (grid.frames, grid.rounds)
         # the march column agrees with the label
         head = r["method"].split("/")[0]
         family = (
@@ -440,6 +440,10 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert (c["linear"]["steps"], c["hierarchical"]["cap"]) == (grid.cost_steps, grid.cost_cap)
     assert c["ratio"] == pytest.approx(c["hierarchical"]["ao_ms"] / c["linear"]["ao_ms"])
     assert c["at_most_1.5"] == (c["ratio"] <= 1.5)
+    assert c["rounds"] == grid.rounds  # in turn, round after round
+    for march, key in (("linear", "linear"), ("hierarchical", "hierarchical")):
+        lo, hi = c["ao_range_ms"][key]
+        assert lo <= c[march]["ao_ms"] <= hi
     assert f"ratio {c['ratio']:.2f}" in table
 
     # readme.md: the README's section, generated from this run
@@ -580,6 +584,31 @@ def test_blurred_again_is_the_run_at_that_blur_radius():
     rest = row["sum_pass_ms"] - row["blur_ms"]
     assert again["sum_pass_ms"] - again["blur_ms"] == pytest.approx(rest)
     assert bench.report.describe(again) == "4x4 b2" and bench.report.describe(row) == "4x4"
+
+
+def test_rounds_time_each_configuration_at_several_moments():
+    # each timed field the median over the rounds, the errors those of the first; the
+    # blurred-again rows keep their own blur's time on the retimed rest of the frame
+    from wgpu_psrao.bench.runner import TIMED_FIELDS, retimed, with_blur
+
+    row = {"mae": 0.1, "frames": 1, "rounds": 1, "timing_gap_ms": 0.5}
+    row |= {k: 1.0 for k in TIMED_FIELDS} | {"frame_ms": 1.5}
+    later = [{k: v for k, v in row.items() if k in TIMED_FIELDS}]
+    later += [{k: 7.0 for k in TIMED_FIELDS}, {k: 3.0 for k in TIMED_FIELDS}]
+    later[2]["timestamp_ao_ms"] = math.nan  # a round without a timestamp
+    out = retimed(row, later)
+    assert out["rounds"] == 3 and out["mae"] == 0.1 and out["frames"] == 1
+    assert out["sum_pass_ms"] == out["ao_ms"] == 3.0 and out["frame_ms"] == 3.0
+    assert out["timestamp_ao_ms"] == 4.0  # the median of the finite ones (1 and 7)
+    assert out["timing_gap_ms"] == 0.0
+    again = with_blur(out, {"mae": 0.05, "blur_radius": 2, "blur_ms": 4.5})
+    assert again["sum_pass_ms"] == 3.0 - 3.0 + 4.5 and again["mae"] == 0.05
+    assert again["rounds"] == 3 and again["ao_ms"] == 3.0
+    # the full grid: rounds minutes apart, no more renders per configuration than one
+    # round of FRAMES frames (each round renders a warm-up first)
+    full = bench.FULL
+    assert full.rounds >= 3 and (full.frames + 1) * full.rounds <= bench.FRAMES + 1
+    assert bench.TINY.rounds >= 2  # the end-to-end test runs the rounds
 
 
 def test_blur_radii_flags_set_the_grid(tmp_path, monkeypatch):

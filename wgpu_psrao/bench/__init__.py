@@ -3,12 +3,13 @@
 For every scene x resolution the bench renders a reference (Embree, the whole
 scene, wgpu_psrao.reference_cli.reference_for_renderer, at the exact surface of
 a triangle-id render), then sweeps methods x samples x steps x storage x
-psrao's march. Each configuration is rendered ``1 + FRAMES`` times with every
-pass forced to run (the first frame is the warm-up: pipeline creation, LLVM
-compilation), and its blur again at the grid's other half-widths; the time of
-each pass is the median over the timed frames of its submit + wait on the CPU
-clock (FrameResult.wall_ms), checked against the wall clock of the whole
-``render()`` call. The error is that of the final AO
+psrao's march. Each configuration is rendered ``1 + grid.frames`` times per round
+with every pass forced to run (the first frame is the warm-up: pipeline creation,
+LLVM compilation), in ``grid.rounds`` rounds over the scene's configurations, and
+its blur again at the grid's other half-widths; the time of each pass is the
+median over the rounds of the medians over the timed frames of its submit + wait
+on the CPU clock (FrameResult.wall_ms), checked against the wall clock of the
+whole ``render()`` call. The error is that of the final AO
 (blurred when the scene blurs) against the reference over the pixels both
 cover. Two more sweeps: the AO time against the triangle count (a height
 field, 1k to 1M triangles) and the error against the tessellation (one

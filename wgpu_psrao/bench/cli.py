@@ -174,12 +174,13 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
     n_cfg = len(configs(grid)) * len(grid.resolutions) * len(scenes)
     n_tri = len(grid.triangle_counts) * len(triangle_methods(grid))
     n_den = len(grid.density_counts) * len(density_configs(grid))
-    total = n_cfg + n_tri + n_den + len(cost_configs(grid))
+    configurations = n_cfg + n_tri + n_den + len(cost_configs(grid))
+    total = configurations + n_cfg * (grid.rounds - 1)  # the bar: each round of a scene's
     ctx = get_context()
     log(
-        f"psrao bench ({name}): {total} configurations, {len(scenes)} scenes, "
+        f"psrao bench ({name}): {configurations} configurations, {len(scenes)} scenes, "
         f"{len(grid.resolutions)} resolutions, {len(grid.density_counts)} tessellations, "
-        f"{grid.frames} timed frames each, on {ctx.describe()}"
+        f"{grid.rounds} rounds of {grid.frames} timed frames each, on {ctx.describe()}"
     )
     done = [0]
     with ProgressBar(label="bench", force=True, stream=sys.stderr) as bar:

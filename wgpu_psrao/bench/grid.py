@@ -7,6 +7,10 @@ from dataclasses import dataclass
 from ..settings import HIERARCHICAL_CAP
 
 FRAMES = 5
+#: the full grid's timing: ROUNDS rounds over a scene's configurations, ROUND_FRAMES
+#: timed frames each (after a warm-up): as many renders as one round of FRAMES
+ROUNDS = 3
+ROUND_FRAMES = 1
 REFERENCE_RAYS = 1024
 
 #: bits per axis for the packed storage, by total bits per vertex
@@ -70,8 +74,16 @@ class Grid:
     cost_samples: int = 16
     cost_steps: int = 16  # linear
     cost_cap: int = HIERARCHICAL_CAP  # hierarchical: the march's default cap
-    frames: int = FRAMES
+    frames: int = FRAMES  # timed frames per configuration and round, after a warm-up
+    rounds: int = 1  # rounds over a scene's configurations (runner.retimed)
     reference_rays: int = REFERENCE_RAYS
+
+    @property
+    def sweep_frames(self) -> int:
+        """Timed frames of a triangle- or density-sweep configuration (one round: those
+        sweeps compare a method with itself across scenes): as many as a scene's
+        configuration gets over all its rounds."""
+        return self.frames * self.rounds
 
 
 FULL = Grid(
@@ -81,10 +93,15 @@ FULL = Grid(
     # a power-of-two ladder: with (1, 4, 16, 64) a Pareto front jumped 4x in cost between
     # its points, and the checks at equal time judged the gaps, not the methods (docs/bench.md)
     samples=(1, 2, 4, 8, 16, 32, 64),
-    steps=(1, 4, 16, 32),
+    # 8 steps for every method that steps: between 4 and 16 the default scene's cheap
+    # two-layer frames lost their bias in one 4x jump (docs/bench.md, "Known limits")
+    steps=(1, 4, 8, 16, 32),
+    adaptive_steps=(4, 8, 16, 32),
     storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
     triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),
     blur_radii=(1, 2, 8),
+    frames=ROUND_FRAMES,
+    rounds=ROUNDS,
 )
 QUICK = Grid(
     scenes=SCENES,
@@ -109,6 +126,8 @@ QUICK = Grid(
     density_steps=(16,),
     density_caps=(64,),
     cost_size=(320, 240),
+    frames=2,
+    rounds=2,
 )
 TINY = Grid(
     scenes=("thin",),
@@ -141,7 +160,8 @@ TINY = Grid(
     cost_samples=4,
     cost_steps=4,
     cost_cap=8,
-    frames=5,
+    frames=2,
+    rounds=2,
     reference_rays=64,
 )
 GRIDS = {"full": FULL, "quick": QUICK, "tiny": TINY}

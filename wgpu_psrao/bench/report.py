@@ -30,6 +30,7 @@ CSV_FIELDS = [
     "steps",
     "blur_radius",
     "frames",
+    "rounds",
     "triangle_ms",
     "surface_ms",
     "ao_ms",
@@ -194,8 +195,8 @@ def make_table(report, budget_ms: float | None) -> tuple[str, dict]:
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     methods = list(dict.fromkeys(r["method"] for r in rows))
     lines = [
-        f"Resolution {res[0]}x{res[1]}; time = sum of the passes (median of "
-        f"{rows[0]['frames']} frames after a warm-up); configuration = samples x steps "
+        f"Resolution {res[0]}x{res[1]}; time = sum of the passes ({timing_of(rows[0])}); "
+        "configuration = samples x steps "
         f"(for {HIER}*: x the iteration cap). '-': no configuration of the sweep reaches it.",
         "",
     ]
@@ -465,6 +466,9 @@ def cost_check(rows: list[dict]) -> dict | None:
         "samples": lin["samples"],
         "linear": {"steps": lin["steps"], "ao_ms": lin["ao_ms"]},
         "hierarchical": {"cap": hier["steps"], "ao_ms": hier["ao_ms"]},
+        # both marches timed in turn, round after round (medians; the rounds' range)
+        "rounds": lin.get("rounds", 1),
+        "ao_range_ms": {"linear": lin.get("ao_range_ms"), "hierarchical": hier.get("ao_range_ms")},
         "ratio": ratio,
         "at_most_1.5": ratio is not None and ratio <= 1.5,
     }
@@ -569,7 +573,8 @@ def checks_markdown(checks: dict) -> list[str]:
             f"{c['samples']} directions: AO pass {c['hierarchical']['ao_ms']:.1f} ms "
             f"hierarchical (cap {c['hierarchical']['cap']}) against "
             f"{c['linear']['ao_ms']:.1f} ms linear ({c['linear']['steps']} steps): ratio "
-            f"{c['ratio']:.2f} ({'at most' if c['at_most_1.5'] else 'more than'} 1.5).",
+            f"{c['ratio']:.2f} ({'at most' if c['at_most_1.5'] else 'more than'} 1.5)"
+            + (f"; the two in turn, medians of {c['rounds']} rounds." if c["rounds"] > 1 else "."),
             "",
         ]
     tri = checks.get("triangles", {}).get("hierarchical_over_linear", {})
@@ -1014,6 +1019,15 @@ def _parse(v: str):
         except ValueError:
             pass
     return v
+
+
+def timing_of(row: dict) -> str:
+    """How a runs.csv row's times were taken (runner.retimed), in words."""
+    frames, rounds = row["frames"], row.get("rounds") or 1
+    each = f"{frames} frame{'s' if frames != 1 else ''} after a warm-up"
+    if rounds == 1:
+        return f"median of {each}"
+    return f"median over {rounds} rounds minutes apart, each the median of {each}"
 
 
 def parse_csv(text: str) -> list[dict]:

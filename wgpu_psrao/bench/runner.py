@@ -122,6 +122,37 @@ def reference(renderer, base, width: int, height: int, rays: int):
     return ref, ref_mask, noise
 
 
+#: the fields of a runs.csv row that come from timed_frames (the rest: the configuration
+#: and the AO's errors, the same in every round)
+TIMED_FIELDS = (
+    "triangle_ms",
+    "surface_ms",
+    "ao_ms",
+    "blur_ms",
+    "back_ms",
+    "hiz_ms",
+    "sum_pass_ms",
+    "frame_ms",
+    "timestamp_ao_ms",
+)
+
+
+def timed_fields(t: dict) -> dict:
+    """timed_frames' result as the TIMED_FIELDS of a runs.csv row."""
+    p = t["passes"]
+    return {
+        "triangle_ms": p.get("triangle", 0.0),
+        "surface_ms": p.get("surface", 0.0),
+        "ao_ms": p.get("ao", 0.0),
+        "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0),
+        "back_ms": hidden_layers_ms(p),
+        "hiz_ms": p.get("hiz", 0.0),
+        "sum_pass_ms": t["sum_pass_ms"],
+        "frame_ms": t["frame_ms"],
+        "timestamp_ao_ms": t["timestamp_ao_ms"],
+    }
+
+
 def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict:
     """One configuration: per-pass medians and the final AO's errors against the reference."""
     t = timed_frames(renderer, settings, frames, outputs=("ao", "surface"))
@@ -130,7 +161,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
     blurred = "blur_x" in t["passes"]
     err = errors(renderer.ao(blurred=blurred), ref.ao, m)
     raw = errors(renderer.ao(), ref.ao, m)["mae"] if blurred else err["mae"]
-    p = t["passes"]
+    timed = timed_fields(t)
     return {
         "method": cfg.label,
         "storage": cfg.storage,
@@ -142,18 +173,11 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "steps": cfg.steps if uses_steps(cfg.method) else "",
         "blur_radius": settings.blur_radius if blurred else "",
         "frames": frames,
-        "triangle_ms": p.get("triangle", 0.0),
-        "surface_ms": p.get("surface", 0.0),
-        "ao_ms": p.get("ao", 0.0),
-        "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0),
-        "back_ms": hidden_layers_ms(p),
-        "hiz_ms": p.get("hiz", 0.0),
+        "rounds": 1,
+        **timed,
         "guard_band": renderer.guard_band(settings),
         "gpu_memory_bytes": renderer.res.total_bytes(),
-        "sum_pass_ms": t["sum_pass_ms"],
-        "frame_ms": t["frame_ms"],
-        "timing_gap_ms": t["frame_ms"] - t["sum_pass_ms"],
-        "timestamp_ao_ms": t["timestamp_ao_ms"],
+        "timing_gap_ms": timed["frame_ms"] - timed["sum_pass_ms"],
         "pixels": int(m.sum()),
         **err,
         "mae_unblurred": raw,
@@ -164,20 +188,42 @@ def blurred_again(renderer, settings, row: dict, radius: int, ref, ref_mask, fra
     """``row``'s configuration with the blur at half-width ``radius`` instead: the same
     AO (its passes do not run again), the two blur passes timed alone as ``measure``
     times them (per-pass medians), the rest of the frame's time that of ``row``'s run."""
+    return with_blur(row, blur_again(renderer, settings, radius, ref, ref_mask, frames))
+
+
+def blur_again(renderer, settings, radius: int, ref, ref_mask, frames: int) -> dict:
+    """What blurred_again measures: the errors, the half-width and the two blur passes'
+    time of the AO rendered last blurred again at half-width ``radius``."""
     s = settings.replace(blur_radius=radius)
     p = timed_frames(renderer, s, frames, outputs=("ao", "surface"), stage="blur")["passes"]
-    blur_ms = p.get("blur_x", 0.0) + p.get("blur_y", 0.0)
     mask, _, _ = renderer.surface()
     err = errors(renderer.ao(blurred=True), ref.ao, mask & ref_mask)
-    delta = blur_ms - row["blur_ms"]
+    return {**err, "blur_radius": radius, "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0)}
+
+
+def with_blur(row: dict, blur: dict) -> dict:
+    """``row`` with the blur of ``blur`` (blur_again): its errors and its blur's time, the
+    rest of the frame's time ``row``'s."""
+    delta = blur["blur_ms"] - row["blur_ms"]
     return {
         **row,
-        **err,
-        "blur_radius": radius,
-        "blur_ms": blur_ms,
+        **blur,
         "sum_pass_ms": row["sum_pass_ms"] + delta,
         "frame_ms": row["frame_ms"] + delta,
     }
+
+
+def retimed(row: dict, rounds: list[dict]) -> dict:
+    """``row`` with each of its TIMED_FIELDS the median over ``rounds`` (timed_fields of
+    every round, the row's own first) and ``rounds`` their count: a configuration
+    timed in rounds that lie minutes apart is timed at several of the machine's speeds,
+    where its frames of one round all share one (docs/bench.md, "Rounds")."""
+    out = {**row, "rounds": len(rounds)}
+    for k in TIMED_FIELDS:
+        values = [r[k] for r in rounds if math.isfinite(r[k])]
+        out[k] = statistics.median(values) if values else math.nan
+    out["timing_gap_ms"] = out["frame_ms"] - out["sum_pass_ms"]
+    return out
 
 
 # ---------------------------------------------------------------------- the sweeps
@@ -199,16 +245,33 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
         )
         where = {"scene": name, "triangles": scene.triangle_count, "width": w, "height": h}
         also = {"reference_rays": grid.reference_rays, "reference_noise_mae": ref_noise}
+        # Round 1 measures every configuration (time, errors, the other blur half-widths),
+        # each later round times them all again in the same order.
+        runs = []
         for cfg in configs(grid):
             s = settings_of(base, cfg, w, h)
             row = measure(renderer, s, cfg, ref, ref_mask, grid.frames)
-            report.rows.append({**where, **row, **also})
+            blurs = []
             if row["blur_radius"] != "":
-                for k in (k for k in grid.blur_radii if k != s.blur_radius):
-                    again = blurred_again(renderer, s, row, k, ref, ref_mask, grid.frames)
-                    report.rows.append({**where, **again, **also})
+                blurs = [
+                    blur_again(renderer, s, k, ref, ref_mask, grid.frames)
+                    for k in grid.blur_radii
+                    if k != s.blur_radius
+                ]
+            runs.append((s, row, blurs, [{k: row[k] for k in TIMED_FIELDS}]))
             done[0] += 1
             bar(done[0], total)
+        for _ in range(1, grid.rounds):
+            for s, _, _, rounds in runs:
+                t = timed_frames(renderer, s, grid.frames, outputs=("ao", "surface"))
+                rounds.append(timed_fields(t))
+                done[0] += 1
+                bar(done[0], total)
+        for _, row, blurs, rounds in runs:
+            row = retimed(row, rounds)
+            report.rows.append({**where, **row, **also})
+            for blur in blurs:
+                report.rows.append({**where, **with_blur(row, blur), **also})
         if (w, h) == max(grid.resolutions, key=lambda r: r[0] * r[1]):
             report.layer_rows += hidden_geometry_costs(renderer, base, grid, name, w, h)
 
@@ -301,7 +364,7 @@ def run_triangle_sweep(grid: Grid, report: Report, bar, done: list, total: int, 
             s = settings_of(Settings(radius=0.3), cfg, w, h)
             if renderer is None:
                 renderer = Renderer(scene, s)
-            t = timed_frames(renderer, s, grid.frames)
+            t = timed_frames(renderer, s, grid.sweep_frames)
             bvh = renderer.ao_passes["rtao"].build_seconds if cfg.method == "rtao" else ""
             report.triangle_rows.append(
                 {
@@ -350,8 +413,14 @@ def run_cost_check(grid: Grid, report: Report, bar, done: list, total: int, log)
     base = scene.render_settings()
     w, h = grid.cost_size
     renderer = Renderer(scene, base.replace(width=w, height=h))
-    for cfg in cfgs:
-        t = timed_frames(renderer, settings_of(base, cfg, w, h), grid.frames)
+    # both marches in turn, round after round: a drift of the machine's speed falls on both
+    times: list[dict[str, list[float]]] = [{"ao_ms": [], "sum_pass_ms": []} for _ in cfgs]
+    for _ in range(grid.rounds):
+        for cfg, got in zip(cfgs, times, strict=True):
+            t = timed_frames(renderer, settings_of(base, cfg, w, h), grid.frames)
+            got["ao_ms"].append(t["passes"].get("ao", 0.0))
+            got["sum_pass_ms"].append(t["sum_pass_ms"])
+    for cfg, got in zip(cfgs, times, strict=True):
         report.cost_rows.append(
             {
                 "method": cfg.label,
@@ -360,8 +429,9 @@ def run_cost_check(grid: Grid, report: Report, bar, done: list, total: int, log)
                 "height": h,
                 "samples": cfg.samples,
                 "steps": cfg.steps,
-                "ao_ms": t["passes"].get("ao", 0.0),
-                "sum_pass_ms": t["sum_pass_ms"],
+                "rounds": grid.rounds,
+                **{k: statistics.median(v) for k, v in got.items()},
+                **{k.replace("_ms", "_range_ms"): [min(v), max(v)] for k, v in got.items()},
             }
         )
         done[0] += 1
@@ -401,7 +471,8 @@ def run_density_sweep(grid: Grid, report: Report, bar, done: list, total: int, l
         renderer = Renderer(scene, base.replace(width=w, height=h))
         ref, ref_mask, ref_noise = reference(renderer, base, w, h, grid.reference_rays)
         for cfg in density_configs(grid):
-            row = measure(renderer, settings_of(base, cfg, w, h), cfg, ref, ref_mask, grid.frames)
+            s = settings_of(base, cfg, w, h)
+            row = measure(renderer, s, cfg, ref, ref_mask, grid.sweep_frames)
             report.density_rows.append(
                 {
                     "tessellation": f"{bowl_rings(count)}x{4 * bowl_rings(count)}",

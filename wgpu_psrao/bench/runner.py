@@ -122,19 +122,8 @@ def reference(renderer, base, width: int, height: int, rays: int):
     return ref, ref_mask, noise
 
 
-#: the fields of a runs.csv row that come from timed_frames (the rest: the configuration
-#: and the AO's errors, the same in every round)
-TIMED_FIELDS = (
-    "triangle_ms",
-    "surface_ms",
-    "ao_ms",
-    "blur_ms",
-    "back_ms",
-    "hiz_ms",
-    "sum_pass_ms",
-    "frame_ms",
-    "timestamp_ao_ms",
-)
+# what timed_frames returns besides the per-pass medians
+_FRAME_KEYS = ("sum_pass_ms", "frame_ms", "timestamp_ao_ms")
 
 
 def timed_fields(t: dict) -> dict:
@@ -151,6 +140,11 @@ def timed_fields(t: dict) -> dict:
         "frame_ms": t["frame_ms"],
         "timestamp_ao_ms": t["timestamp_ao_ms"],
     }
+
+
+#: the fields of a runs.csv row that come from timed_frames, as timed_fields names them
+#: (the rest: the configuration and the AO's errors, the same in every round)
+TIMED_FIELDS = tuple(timed_fields({"passes": {}, **dict.fromkeys(_FRAME_KEYS, 0.0)}))
 
 
 def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict:

@@ -328,6 +328,8 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         assert abs(float(r["bias"])) <= float(r["mae"]) + 1e-9
         assert 0 < int(r["pixels"]) <= int(r["width"]) * int(r["height"])
         assert (int(r["frames"]), int(r["rounds"])) == (grid.frames, grid.rounds)
+        lo, ms, hi = (float(r[k]) for k in ("sum_pass_min_ms", "sum_pass_ms", "sum_pass_max_ms"))
+        assert lo <= ms * (1 + 1e-5) and ms <= hi * (1 + 1e-5)  # the CSV's 6 digits
         # the march column agrees with the label
         head = r["method"].split("/")[0]
         family = (
@@ -601,8 +603,10 @@ def test_rounds_time_each_configuration_at_several_moments():
     assert out["sum_pass_ms"] == out["ao_ms"] == 3.0 and out["frame_ms"] == 3.0
     assert out["timestamp_ao_ms"] == 4.0  # the median of the finite ones (1 and 7)
     assert out["timing_gap_ms"] == 0.0
+    assert (out["sum_pass_min_ms"], out["sum_pass_max_ms"]) == (1.0, 7.0)  # the spread
     again = with_blur(out, {"mae": 0.05, "blur_radius": 2, "blur_ms": 4.5})
     assert again["sum_pass_ms"] == 3.0 - 3.0 + 4.5 and again["mae"] == 0.05
+    assert (again["sum_pass_min_ms"], again["sum_pass_max_ms"]) == (2.5, 8.5)
     assert again["rounds"] == 3 and again["ao_ms"] == 3.0
     # the full grid: rounds minutes apart, no more renders per configuration than one
     # round of FRAMES frames (each round renders a warm-up first)

@@ -40,6 +40,8 @@ CSV_FIELDS = [
     "guard_band",
     "gpu_memory_bytes",
     "sum_pass_ms",
+    "sum_pass_min_ms",
+    "sum_pass_max_ms",
     "frame_ms",
     "timing_gap_ms",
     "timestamp_ao_ms",

@@ -172,6 +172,8 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "guard_band": renderer.guard_band(settings),
         "gpu_memory_bytes": renderer.res.total_bytes(),
         "timing_gap_ms": timed["frame_ms"] - timed["sum_pass_ms"],
+        "sum_pass_min_ms": timed["sum_pass_ms"],  # over the rounds (retimed): one so far
+        "sum_pass_max_ms": timed["sum_pass_ms"],
         "pixels": int(m.sum()),
         **err,
         "mae_unblurred": raw,
@@ -203,6 +205,8 @@ def with_blur(row: dict, blur: dict) -> dict:
         **row,
         **blur,
         "sum_pass_ms": row["sum_pass_ms"] + delta,
+        "sum_pass_min_ms": row["sum_pass_min_ms"] + delta,
+        "sum_pass_max_ms": row["sum_pass_max_ms"] + delta,
         "frame_ms": row["frame_ms"] + delta,
     }
 
@@ -217,6 +221,8 @@ def retimed(row: dict, rounds: list[dict]) -> dict:
         values = [r[k] for r in rounds if math.isfinite(r[k])]
         out[k] = statistics.median(values) if values else math.nan
     out["timing_gap_ms"] = out["frame_ms"] - out["sum_pass_ms"]
+    sums = [r["sum_pass_ms"] for r in rounds]
+    out["sum_pass_min_ms"], out["sum_pass_max_ms"] = min(sums), max(sums)  # the spread
     return out
 
 

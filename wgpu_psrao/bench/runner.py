@@ -226,6 +226,15 @@ def retimed(row: dict, rounds: list[dict]) -> dict:
     return out
 
 
+def medians_and_ranges(times: dict[str, list[float]]) -> dict:
+    """Per ``*_ms`` key its median over the rounds, and ``*_range_ms`` [min, max]."""
+    out: dict = {}
+    for key, values in times.items():
+        out[key] = statistics.median(values)
+        out[key.replace("_ms", "_range_ms")] = [min(values), max(values)]
+    return out
+
+
 # ---------------------------------------------------------------------- the sweeps
 def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log) -> None:
     from ..renderer import Renderer
@@ -314,23 +323,14 @@ def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int
     memory = [0] * len(HIDDEN_VARIANTS)
     for _ in range(HIDDEN_ROUNDS):
         for k, s in enumerate(settings):
-            t = timed_frames(renderer, s, grid.frames, outputs=("ao",))
-            p = t["passes"]
-            got = {
-                "triangle_ms": p.get("triangle", 0.0),
-                "back_ms": hidden_layers_ms(p),
-                "ao_ms": p.get("ao", 0.0),
-                "sum_pass_ms": t["sum_pass_ms"],
-            }
-            for key, ms in got.items():
-                times[k].setdefault(key, []).append(ms)
+            got = timed_fields(timed_frames(renderer, s, grid.frames, outputs=("ao",)))
+            for key in ("triangle_ms", "back_ms", "ao_ms", "sum_pass_ms"):
+                times[k].setdefault(key, []).append(got[key])
             memory[k] = renderer.res.total_bytes()
     out = []
     for k, (label, _, _) in enumerate(HIDDEN_VARIANTS):
         row = {"scene": scene, "variant": label, "guard_band": renderer.guard_band(settings[k])}
-        for key, values in times[k].items():
-            row[key] = statistics.median(values)
-            row[key.replace("_ms", "_range_ms")] = [min(values), max(values)]
+        row |= medians_and_ranges(times[k])
         row["gpu_memory_bytes"] = memory[k]
         row["rounds"] = HIDDEN_ROUNDS
         out.append(row)
@@ -430,8 +430,7 @@ def run_cost_check(grid: Grid, report: Report, bar, done: list, total: int, log)
                 "samples": cfg.samples,
                 "steps": cfg.steps,
                 "rounds": grid.rounds,
-                **{k: statistics.median(v) for k, v in got.items()},
-                **{k.replace("_ms", "_range_ms"): [min(v), max(v)] for k, v in got.items()},
+                **medians_and_ranges(got),
             }
         )
         done[0] += 1

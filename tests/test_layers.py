@@ -97,6 +97,21 @@ def test_thin_pole_keeps_its_accuracy_with_two_layers():
         assert err[(m, 2)][0] <= err[(m, 1)][0] + 0.002, err
 
 
+@pytest.mark.parametrize("size", [(96, 72), (128, 96)])
+def test_hierarchical_march_enters_the_pole_past_its_silhouette_centre_lines(size):
+    # the pole is two to three texels wide; a ray through its side texels beyond their
+    # centre lines (outside the patch span) is still inside the solid. Tested only
+    # within the span, the pole was too open at 96x72 (bias +0.0011) and, with its top
+    # cap's back plane grazing to the wall, too dark at 128x96 (-0.0022, MAE 0.0089).
+    scene = load_scene(scene_path("thin"))
+    base = scene.render_settings().replace(
+        width=size[0], height=size[1], samples=64, storage="float", blur=False, layers=2
+    )
+    err = errors(scene, base, {m: dict(march=m) for m in ("linear", "hierarchical")})
+    (mae_h, bias_h), (mae_l, _) = err["hierarchical"], err["linear"]
+    assert abs(bias_h) <= 0.0008 and mae_h <= mae_l, err
+
+
 @pytest.mark.parametrize("march", ["linear", "hierarchical"])
 def test_open_meshes_have_no_back_layer_and_keep_their_ao(march):
     import test_march

@@ -86,11 +86,13 @@ def test_peel_layer_finds_what_solids_hide_from_the_view(march):
     # the default scene: the step behind the box, the floor and the wall behind the
     # sphere occlude points the front and back layers leave open (too open by +0.004
     # at 192x144 with 128 directions; three layers +0.0008, MAE 0.0083 -> 0.0055; here,
-    # without a guard band: bias +0.0049 -> +0.0023, MAE 0.0156 -> 0.0135)
+    # without a guard band: bias +0.0049 -> +0.0023, MAE 0.0156 -> 0.0135; the
+    # hierarchical march, which also enters the solid past silhouette centre lines:
+    # +0.0027 -> -0.0003, MAE 0.0147 -> 0.0124)
     base = SMALL.replace(samples=32, march=march)
     err = errors(load_scene(), base, {2: dict(layers=2), 3: dict(layers=3)})
     (mae2, bias2), (mae3, bias3) = err[2], err[3]
-    assert bias2 > 0.003, err
+    assert bias2 > 0.002, err
     assert abs(bias3) < 0.6 * bias2 and mae3 < 0.9 * mae2, err
 
 

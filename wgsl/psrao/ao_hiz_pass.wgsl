@@ -146,6 +146,59 @@ fn patch_span(s: PsSegment, t: vec2i, mask: u32, f0: f32, f1: f32) -> vec2f {
     return vec2f(fa, fb);
 }
 
+//!if LAYERS
+// The part [lo, hi] of [0, 1] where a value affine on it, a at 0 and b at 1, is
+// <= 0 (empty: lo > hi). Positive-form tests: NaN gives the empty part.
+fn part_not_above(a: f32, b: f32) -> vec2f {
+    if (a <= 0.0 && b <= 0.0) {
+        return vec2f(0.0, 1.0);
+    }
+    if (a <= 0.0 && b > 0.0) {
+        return vec2f(0.0, a / (a - b));
+    }
+    if (a > 0.0 && b <= 0.0) {
+        return vec2f(a / (a - b), 1.0);
+    }
+    return vec2f(1.0, 0.0);
+}
+
+// The first ray distance in the screen span [fa0, fb0] of texel `c` (its centre)
+// at which the ray is inside the texel's solid, PS_BIG where it is nowhere: behind
+// its front plane pt and in front of its back plane (bn, bp: lib_layers.wgsl),
+// and between the two planes' depths at the centre. The planes are exact along
+// the centre's eye ray only; away from it a grazing back plane (a pole's top
+// cap seen from below) bounds nothing, and the solid it left open reached back
+// to the wall behind the pole (over-occlusion there, 128x96). Within the clamp
+// the planes' distances and the inverse depth are each affine along the span,
+// so every condition holds on one interval.
+fn solid_entry(s: PsSegment, pt: PsPatch, bn: vec3f, bp: vec3f, fa0: f32, fb0: f32, c: vec2f) -> f32 {
+    let izf = ps_plane_inv_depth(c, pt.n, pt.n * pt.d);
+    let izb = ps_plane_inv_depth(c, bn, bp);
+    let ia = seg_iz(s, fa0);
+    let ib = seg_iz(s, fb0);
+    let p1 = part_not_above(ia - izf, ib - izf);  // not nearer than the front
+    let p2 = part_not_above(izb - ia, izb - ib);  // not farther than the back
+    let u0 = max(p1.x, p2.x);
+    let u1 = min(p1.y, p2.y);
+    if (!(u0 <= u1)) {
+        return PS_BIG;
+    }
+    let fa = fa0 + (fb0 - fa0) * u0;
+    let fb = fa0 + (fb0 - fa0) * u1;
+    let ta = seg_t(s, fa);
+    let tb = seg_t(s, fb);
+    let xa = s.o + ta * s.w;
+    let xb = s.o + tb * s.w;
+    let behind = part_not_above(dot(pt.n, xa) - pt.d, dot(pt.n, xb) - pt.d);
+    let before = part_not_above(dot(bn, bp - xa), dot(bn, bp - xb));
+    let lo = max(behind.x, before.x);
+    if (lo <= min(behind.y, before.y)) {
+        return ta + (tb - ta) * lo;
+    }
+    return PS_BIG;
+}
+//!endif
+
 fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsMarchResult {
     let top = max(levels, 1u) - 1u;
     var out = PsMarchResult(-1.0, 0u, false);
@@ -227,6 +280,9 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
             let span = patch_span(s, cur, pt.mask, f, f_exit);
             var exit_front = false;
             var t_patch = PS_BIG;
+//!if LAYERS
+            let bp = textureLoad(in_back_position, cur, 0);
+//!endif
             if (span.x <= span.y) {
                 let ta = seg_t(s, span.x);
                 let tb = seg_t(s, span.y);
@@ -260,17 +316,10 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                 }
 //!if LAYERS
                 // Behind the front plane all across: inside the solid wherever it
-                // is also in front of the back plane (lib_layers.wgsl).
-                let bp = textureLoad(in_back_position, cur, 0);
+                // is also in front of the back plane (solid_entry).
                 if (t_patch == PS_BIG && sa <= 0.0 && sb <= 0.0 && bp.w != 0.0) {
                     let bn = textureLoad(in_back_normal, cur, 0).xyz;
-                    let ba = dot(bn, s.o + ta * s.w - bp.xyz);
-                    let bb = dot(bn, s.o + tb * s.w - bp.xyz);
-                    if (ba > 0.0) {
-                        t_patch = ta;
-                    } else if (bb > 0.0) {
-                        t_patch = ta + (tb - ta) * (ba / (ba - bb));
-                    }
+                    t_patch = solid_entry(s, pt, bn, bp.xyz, span.x, span.y, vec2f(cur) + 0.5);
                 }
 //!endif
 //!if PEEL
@@ -293,6 +342,29 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
 //!endif
                 exit_front = span.y == f_exit && sb > 0.0;
             }
+//!if LAYERS
+            // Past a side that does not continue the plane (a silhouette) the patch
+            // stops at the centre line, but the solid does not stop there: a thin
+            // object's texels are all silhouette, and the rays that pass through
+            // it past the centre lines (a wall's rays into a pole from behind)
+            // were open (thin, 256 directions: MAE 0.0026 -> 0.0019). There the
+            // texel's solid counts too, as the linear march counts it over the
+            // whole texel; its silhouette lies on average at the texel's edge.
+            if (bp.w != 0.0 && (t_patch == PS_BIG || FALLOFF != 0u)) {
+                let bn = textureLoad(in_back_normal, cur, 0).xyz;
+                let c = vec2f(cur) + 0.5;
+                if (span.x > span.y) {
+                    t_patch = min(t_patch, solid_entry(s, pt, bn, bp.xyz, f, f_exit, c));
+                } else {
+                    if (span.x > f) {
+                        t_patch = min(t_patch, solid_entry(s, pt, bn, bp.xyz, f, span.x, c));
+                    }
+                    if (span.y < f_exit) {
+                        t_patch = min(t_patch, solid_entry(s, pt, bn, bp.xyz, span.y, f_exit, c));
+                    }
+                }
+            }
+//!endif
             front_before = exit_front;
             if (t_patch < PS_BIG && FALLOFF == 0u) {
                 best = t_patch;

@@ -44,6 +44,9 @@ LOG_SLIDERS = {"radius", "thickness", "blur_depth_sigma"}
 SCENE_SCALED = {"radius", "thickness"}  # slider range from the scene's size
 STORAGE_TEXTURES = ("tri_packed", "tri_v0", "tri_v1", "tri_v2", "tri_id")
 
+# the blur's settings, shown while the blur is on
+BLUR_SETTINGS = ("blur_radius", "blur_fit", "blur_depth_sigma", "blur_normal_power")
+
 
 def _mib(n: float) -> str:
     return f"{n / 2**20:.2f} MiB"
@@ -171,7 +174,7 @@ class Inspector:
                     self._setting(name, changes)
                     imgui.end_disabled()
                 if app.settings.blur:
-                    for name in ("blur_radius", "blur_depth_sigma", "blur_normal_power"):
+                    for name in BLUR_SETTINGS:
                         self._setting(name, changes)
                 for name in ("seed", "noise", "accumulate"):
                     self._setting(name, changes)

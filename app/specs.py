@@ -46,6 +46,7 @@ LABELS = {
     "guard_band": "guard band px (-1 = auto)",
     "bits": "bits x / y / z",
     "blur_radius": "blur radius",
+    "blur_fit": "blur fit",
     "blur_depth_sigma": "blur depth sigma",
     "blur_normal_power": "blur normal power",
     "resolution_scale": "resolution scale",

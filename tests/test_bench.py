@@ -313,11 +313,13 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
 
     grid = bench.TINY
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
-    # every configuration, and each again at the grid's other blur half-widths
+    # every configuration, and each again at the grid's other blur half-widths and
+    # estimates (each half-width with each estimate)
     runs = len(bench.configs(grid)) * len(grid.resolutions) * len(grid.scenes)
-    assert len(rows) == runs * (1 + len(grid.blur_radii))
-    blurs = {r["blur_radius"] for r in rows}
-    assert blurs == {str(k) for k in (4, *grid.blur_radii)}, blurs
+    assert len(rows) == runs * (1 + len(grid.blur_radii)) * (1 + len(grid.blur_fits))
+    blurs = {(r["blur_radius"], r["blur_fit"]) for r in rows}
+    fits = ("linear", *grid.blur_fits)
+    assert blurs == {(str(k), f) for k in (4, *grid.blur_radii) for f in fits}, blurs
     assert set(bench.CSV_FIELDS) <= set(rows[0])
     for r in rows:
         for k in ("ao_ms", "sum_pass_ms", "frame_ms", "mae", "rmse", "p95", "ssim"):
@@ -586,6 +588,12 @@ def test_blurred_again_is_the_run_at_that_blur_radius():
     rest = row["sum_pass_ms"] - row["blur_ms"]
     assert again["sum_pass_ms"] - again["blur_ms"] == pytest.approx(rest)
     assert bench.report.describe(again) == "4x4 b2" and bench.report.describe(row) == "4x4"
+    # and with the other estimate: the run with it, described by it
+    mean = bench.blurred_again(r, s, row, 2, ref, mask, 2, fit="mean")
+    direct = bench.measure(r, s.replace(blur_radius=2, blur_fit="mean"), cfg, ref, mask, 2)
+    assert (mean["blur_fit"], again["blur_fit"], row["blur_fit"]) == ("mean", "linear", "linear")
+    assert mean["mae"] == direct["mae"] and mean["mae"] != again["mae"]
+    assert bench.report.describe(mean) == "4x4 b2 mean"
 
 
 def test_rounds_time_each_configuration_at_several_moments():
@@ -626,3 +634,4 @@ def test_blur_radii_flags_set_the_grid(tmp_path, monkeypatch):
     assert main(["bench", "--grid", "tiny", "--no-blur-sweep", "--out", out]) == 0
     assert main(["bench", "--grid", "tiny", "--out", out]) == 0
     assert [g.blur_radii for g in seen] == [(8, 1), (), bench.TINY.blur_radii]
+    assert [g.blur_fits for g in seen] == [bench.TINY.blur_fits, (), bench.TINY.blur_fits]

@@ -93,6 +93,7 @@ class FramePlan:
 
     accumulate: bool = False  # a running mean of the AO over frames (settings.accumulate > 1)
     smooth: bool = False  # the triangle pass writes interpolated vertex normals
+    blur_fit: str = "mean"  # the blur's estimate (settings.BLUR_FITS)
 
     @property
     def ao_raw(self) -> str:
@@ -293,6 +294,7 @@ def make_plan(
         guard=guard,
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
+        blur_fit=settings.blur_fit,
     )
 
 

@@ -38,6 +38,7 @@ MARCHES = ("linear", "hierarchical")
 BACK_PASSES = ("auto", "raster", "compute")
 STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
+BLUR_FITS = ("mean", "linear")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
 DEFAULT_STEPS = 16
@@ -223,6 +224,16 @@ class Settings:
     )
     blur: bool = setting(True, stage="blur", help="depth- and normal-aware blur of the AO")
     blur_radius: int = setting(4, lo=1, hi=32, units="px", stage="blur", help="blur half-width")
+    blur_fit: str = setting(
+        "linear",
+        choices=BLUR_FITS,
+        stage="blur",
+        shader=True,
+        help="blur: the taps' weighted mean, or their weighted least-squares line at the "
+        "pixel (linear): where the taps lie on one side of it (a crease, a silhouette, the "
+        "image edge) the mean is biased by the AO's slope, the line is not, at the price of "
+        "more noise there (docs/effects.md)",
+    )
     blur_depth_sigma: float = setting(
         0.05,
         lo=1e-6,

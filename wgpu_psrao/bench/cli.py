@@ -47,7 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "scene's own [default: the grid's; full 1,2,8]",
     )
     parser.add_argument(
-        "--no-blur-sweep", action="store_true", help="only each scene's own blur half-width"
+        "--no-blur-sweep",
+        action="store_true",
+        help="only each scene's own blur half-width and estimate",
     )
     parser.add_argument(
         "--budget-ms", type=float, default=None, help="time budget of the table [default: median]"
@@ -126,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     if args.blur_radii is not None:
         grid = replace(grid, blur_radii=_radii(args.blur_radii, "--blur-radii"))
     if args.no_blur_sweep:
-        grid = replace(grid, blur_radii=())
+        grid = replace(grid, blur_radii=(), blur_fits=())
     if args.no_triangle_sweep:
         grid = replace(grid, triangle_counts=())
     if args.no_density_sweep:

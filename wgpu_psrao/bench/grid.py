@@ -58,6 +58,9 @@ class Grid:
     # the blur half-widths each configuration's AO is blurred with again, besides its
     # scene's own (no method's best is one half-width: docs/bench.md, "Known limits")
     blur_radii: tuple[int, ...] = ()
+    # and the blur's other estimates (settings.BLUR_FITS) each is blurred with again,
+    # at each of those half-widths and its own
+    blur_fits: tuple[str, ...] = ()
     sweep_samples: int = 16
     sweep_steps: int = 16
     sweep_cap: int = HIERARCHICAL_CAP  # the hierarchical march's cap in the triangle sweep
@@ -100,6 +103,7 @@ FULL = Grid(
     storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
     triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),
     blur_radii=(1, 2, 8),
+    blur_fits=("mean",),
     frames=ROUND_FRAMES,
     rounds=ROUNDS,
 )
@@ -120,6 +124,7 @@ QUICK = Grid(
     adaptive_steps=(16,),
     adaptive_caps=(64,),
     blur_radii=(2,),
+    blur_fits=("mean",),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
     density_size=(80, 60),
@@ -146,6 +151,7 @@ TINY = Grid(
     adaptive_steps=(4,),
     adaptive_caps=(8,),
     blur_radii=(2,),
+    blur_fits=("mean",),
     sweep_samples=4,
     sweep_steps=4,
     sweep_cap=8,

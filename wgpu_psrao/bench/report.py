@@ -29,6 +29,7 @@ CSV_FIELDS = [
     "samples",
     "steps",
     "blur_radius",
+    "blur_fit",
     "frames",
     "rounds",
     "triangle_ms",
@@ -160,15 +161,19 @@ def best_within(rows: list[dict], budget_ms: float) -> dict | None:
 
 # the blur half-width a configuration's description leaves unsaid (settings.py's default)
 DEFAULT_BLUR_RADIUS = Settings().blur_radius
+DEFAULT_BLUR_FIT = Settings().blur_fit
 
 
 def describe(r: dict) -> str:
     """``4x16``: samples x steps; ``4x16 b2`` where the run's blur half-width is not
-    the default (Grid.blur_radii); ``8x16 adaptive`` for psrao's --adaptive."""
+    the default (Grid.blur_radii), ``4x16 b2 mean`` where its estimate is not either
+    (Grid.blur_fits); ``8x16 adaptive`` for psrao's --adaptive."""
     steps = f"x{r['steps']}" if r["steps"] != "" else ""
     adaptive = " adaptive" if r.get("adaptive") in (1, True) else ""
     blur = r.get("blur_radius", "")
     extra = f" b{blur}" if blur not in ("", None, DEFAULT_BLUR_RADIUS) else ""
+    fit = r.get("blur_fit", "")
+    extra += f" {fit}" if fit not in ("", None, DEFAULT_BLUR_FIT) else ""
     return f"{r['samples']}{steps}{adaptive}{extra}"
 
 
@@ -661,6 +666,8 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
     peer_list = _join(names) if names else "no peer"
     radii = sorted({int(r["blur_radius"]) for r in report.rows if r.get("blur_radius", "") != ""})
     blurs = f" x blur half-widths {', '.join(map(str, radii))}" if len(radii) > 1 else ""
+    fits = sorted({r["blur_fit"] for r in report.rows if r.get("blur_fit", "") != ""})
+    blurs += f" x blur estimates ({', '.join(fits)})" if len(fits) > 1 else ""
     text = [
         "## What accuracy costs in time",
         "",

@@ -166,6 +166,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "samples": cfg.samples,
         "steps": cfg.steps if uses_steps(cfg.method) else "",
         "blur_radius": settings.blur_radius if blurred else "",
+        "blur_fit": settings.blur_fit if blurred else "",
         "frames": frames,
         "rounds": 1,
         **timed,
@@ -180,21 +181,36 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
     }
 
 
-def blurred_again(renderer, settings, row: dict, radius: int, ref, ref_mask, frames: int) -> dict:
-    """``row``'s configuration with the blur at half-width ``radius`` instead: the same
-    AO (its passes do not run again), the two blur passes timed alone as ``measure``
-    times them (per-pass medians), the rest of the frame's time that of ``row``'s run."""
-    return with_blur(row, blur_again(renderer, settings, radius, ref, ref_mask, frames))
+def blurred_again(
+    renderer, settings, row: dict, radius: int, ref, ref_mask, frames: int, fit: str = ""
+) -> dict:
+    """``row``'s configuration with the blur at half-width ``radius`` (and estimate
+    ``fit``, its own where empty) instead: the same AO (its passes do not run again), the
+    two blur passes timed alone as ``measure`` times them (per-pass medians), the rest of
+    the frame's time that of ``row``'s run."""
+    blur = blur_again(renderer, settings, radius, ref, ref_mask, frames, fit)
+    return with_blur(row, blur)
 
 
-def blur_again(renderer, settings, radius: int, ref, ref_mask, frames: int) -> dict:
-    """What blurred_again measures: the errors, the half-width and the two blur passes'
-    time of the AO rendered last blurred again at half-width ``radius``."""
-    s = settings.replace(blur_radius=radius)
+def blur_again(renderer, settings, radius: int, ref, ref_mask, frames: int, fit: str = "") -> dict:
+    """What blurred_again measures: the errors, the half-width, the estimate and the two
+    blur passes' time of the AO rendered last blurred again at half-width ``radius``."""
+    s = settings.replace(blur_radius=radius, blur_fit=fit or settings.blur_fit)
     p = timed_frames(renderer, s, frames, outputs=("ao", "surface"), stage="blur")["passes"]
     mask, _, _ = renderer.surface()
     err = errors(renderer.ao(blurred=True), ref.ao, mask & ref_mask)
-    return {**err, "blur_radius": radius, "blur_ms": p.get("blur_x", 0.0) + p.get("blur_y", 0.0)}
+    blur_ms = p.get("blur_x", 0.0) + p.get("blur_y", 0.0)
+    return {**err, "blur_radius": radius, "blur_fit": s.blur_fit, "blur_ms": blur_ms}
+
+
+def blur_variants(settings, grid: Grid) -> list[tuple[int, str]]:
+    """The (half-width, estimate) pairs a blurred configuration is blurred with again:
+    its own and the grid's half-widths x its own and the grid's estimates, but its own
+    pair (measure's run)."""
+    radii = dict.fromkeys((settings.blur_radius, *grid.blur_radii))
+    fits = dict.fromkeys((settings.blur_fit, *grid.blur_fits))
+    own = (settings.blur_radius, settings.blur_fit)
+    return [(k, f) for k in radii for f in fits if (k, f) != own]
 
 
 def with_blur(row: dict, blur: dict) -> dict:
@@ -263,9 +279,8 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
             blurs = []
             if row["blur_radius"] != "":
                 blurs = [
-                    blur_again(renderer, s, k, ref, ref_mask, grid.frames)
-                    for k in grid.blur_radii
-                    if k != s.blur_radius
+                    blur_again(renderer, s, k, ref, ref_mask, grid.frames, f)
+                    for k, f in blur_variants(s, grid)
                 ]
             runs.append((s, row, blurs, [{k: row[k] for k in TIMED_FIELDS}]))
             done[0] += 1

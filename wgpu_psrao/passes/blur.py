@@ -25,4 +25,4 @@ class BlurPass(ComputePass):
         ]
 
     def constants(self, plan):
-        return {"AXIS": self.axis}
+        return {"AXIS": self.axis, "FIT": int(plan.blur_fit == "linear")}

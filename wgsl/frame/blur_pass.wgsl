@@ -2,10 +2,18 @@
 // filter): a neighbour counts by a Gaussian of its pixel distance, times
 // exp(-(dz / (sigma * z))^2) for its relative depth difference, times
 // max(0, n . n')^power. Run twice, along x then y (AXIS).
+// FIT = 1 (--blur-fit linear): instead of the taps' weighted mean, the value at
+// the pixel of their weighted least-squares line (a first-order local
+// regression, as in Moon, Carr and Yoon 2014, "Adaptive Rendering Based on
+// Weighted Local Regression"). Where the weights are symmetric the two agree;
+// where the taps lie on one side (a crease, a silhouette, the image edge) the
+// mean is biased by the AO's slope (thin, 192x144, 16 directions: +0.03 too
+// open along the floor-wall crease), the line is not.
 //! include "lib_frame.wgsl"
 //! include "lib_camera.wgsl"
 
 override AXIS: u32 = 0u;
+override FIT: u32 = 0u;
 
 @group(0) @binding(21) var in_normal: texture_2d<f32>;
 @group(0) @binding(31) var in_ao: texture_2d<f32>;
@@ -30,6 +38,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let step = select(vec2i(0, 1), vec2i(1, 0), AXIS == 0u);
     var sum = 0.0;
     var weight = 0.0;
+    var sum_k = 0.0;  // FIT: the weighted moments of the tap offset k
+    var sum_kk = 0.0;
+    var sum_ka = 0.0;
     for (var k = -radius; k <= radius; k++) {
         let at = texel + step * k;
         if (!ps_in_bounds(at, size)) {
@@ -46,9 +57,27 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let power = ps_frame.blur_normal_power;
         let nw = select(select(0.0, pow(agree, power), agree > 0.0), 1.0, power == 0.0);
         let wgt = exp(-0.5 * fk * fk - dz * dz) * nw;
-        sum += wgt * textureLoad(in_ao, at, 0).x;
+        let a = textureLoad(in_ao, at, 0).x;
+        sum += wgt * a;
         weight += wgt;
+        if (FIT != 0u) {
+            let x = f32(k);
+            sum_k += wgt * x;
+            sum_kk += wgt * x * x;
+            sum_ka += wgt * x * a;
+        }
     }
     // The centre tap always has weight 1 (dz = 0, n . n = 1), so weight > 0.
-    textureStore(out_ao, texel, vec4f(select(centre, sum / weight, weight > 0.0)));
+    var out = select(centre, sum / weight, weight > 0.0);
+    if (FIT != 0u && weight > 0.0) {
+        // the line a = mean + slope (k - mean_k) at k = 0; no slope where the taps
+        // barely spread (a lone centre: variance 0)
+        let mean_k = sum_k / weight;
+        let var_k = sum_kk / weight - mean_k * mean_k;
+        if (var_k > 1e-3) {
+            let slope = (sum_ka / weight - mean_k * out) / var_k;
+            out = clamp(out - slope * mean_k, 0.0, 1.0);
+        }
+    }
+    textureStore(out_ao, texel, vec4f(out));
 }

@@ -241,6 +241,9 @@ def test_density_and_thin_checks():
     t = bench.report.thin_check(thin, 20.0)
     assert t["psrao-h"]["mae"] == 0.012 and t["best_peer"]["method"] == "hbao"
     assert not t["at_most_half"] and t["ratio"] == pytest.approx(0.6)
+    # at every budget: none of ours at 5 ms, and at 12 ms hbao's 0.02 asks for 0.01
+    assert t["fronts"]["budgets"] == 5 and t["fronts"]["no_frame"] == 1
+    assert [a["budget_ms"] for a in t["fronts"]["above"]] == [5.0, 12.0]
     assert bench.report.thin_check(thin, 40.0)["at_most_half"]
     assert bench.report.thin_check(thin, 60.0)["psrao-h"]["method"] == "psrao-h+back/float"
 

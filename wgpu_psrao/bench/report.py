@@ -374,8 +374,9 @@ def thin_check(rows: list[dict], budget: float) -> dict | None:
     sel = [r for r in rows if r["scene"] == "thin"]
     if not sel:
         return None
-    ours = best_within(family(sel, HIER) + family(sel, HIER_BACK), budget)
-    peer = best_within(screen_space_peers(sel), budget)
+    hier, peers = family(sel, HIER) + family(sel, HIER_BACK), screen_space_peers(sel)
+    ours = best_within(hier, budget)
+    peer = best_within(peers, budget)
     tracer = best_within([r for r in sel if r["method"] == RAY_TRACER], budget)
     ok = ours is not None and peer is not None and ours["mae"] <= 0.5 * peer["mae"]
     return {
@@ -389,6 +390,8 @@ def thin_check(rows: list[dict], budget: float) -> dict | None:
         "ratio": ours["mae"] / peer["mae"] if ours and peer and peer["mae"] > 0 else None,
         "at_most_half": ok,
         "ray_tracer": {"mae": tracer["mae"], "config": describe(tracer)} if tracer else None,
+        # the same comparison at every budget, not only the table's
+        "fronts": front_check(hier, peers, 0.5),
     }
 
 
@@ -573,6 +576,11 @@ def checks_markdown(checks: dict) -> list[str]:
             f"screen-space peer {p_txt}: {'at most' if t['at_most_half'] else 'more than'} 0.5x.",
             "",
         ]
+        if "fronts" in t:  # summaries written before 2026-12-22 have no fronts
+            lines += [
+                f"thin at every budget, psrao-h against 0.5x that peer: {t['fronts']['verdict']}.",
+                "",
+            ]
     c = checks.get("cost")
     if c:
         lines += [

@@ -249,12 +249,13 @@ def test_density_and_thin_checks():
 
 
 def test_layer_checks_follow_issue_11s_targets():
-    def row(scene, method, ms, mae):
+    def row(scene, method, ms, mae, bias=0.0):
         return {
             "scene": scene,
             "method": method,
             "sum_pass_ms": ms,
             "mae": mae,
+            "bias": bias,
             "samples": 4,
             "steps": 4,
         }
@@ -265,8 +266,8 @@ def test_layer_checks_follow_issue_11s_targets():
         row("default", "psrao/packed32", 5.0, 0.001),  # one layer: not in the check
         row("default", "gtao", 8.0, 0.05),
         row("default", "gtao", 20.0, 0.03),
-        row("thin", "psrao/packed32", 5.0, 0.010),
-        row("thin", "psrao+back/packed32", 9.0, 0.013),
+        row("thin", "psrao/packed32", 5.0, 0.010, 0.004),
+        row("thin", "psrao+back/packed32", 9.0, 0.013, -0.002),
         row("open", "psrao+back/packed32", 10.0, 0.01),
         row("open", "vbao", 12.0, 0.02),
     ]
@@ -277,6 +278,8 @@ def test_layer_checks_follow_issue_11s_targets():
     t = c["thin_no_halo"]
     assert t["configurations"] == 1 and not t["ok"]  # 0.003 worse: the halo is back
     assert (t["worst"]["one_layer"], t["worst"]["two_layers"]) == (0.010, 0.013)
+    k = t["darkest"]  # and darker by 0.006 in the mean
+    assert (k["one_layer_bias"], k["two_layers_bias"]) == (0.004, -0.002)
     assert c["fronts"]["open"]["vbao"]["verdict"] == bench.report.EVERY_BUDGET
     assert "gtao" not in c["fronts"]["open"] and "bunny" not in c["fronts"]
 

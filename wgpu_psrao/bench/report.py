@@ -439,6 +439,18 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
             },
             "ok": worst <= 0.002,
         }
+        # A halo is a bias (too dark); the MAE of few binary directions also rises
+        # where a layer finds true occlusion (E|X - p| grows with the hit rate for
+        # p < 0.5), so the pair the second layer darkens most is reported beside it.
+        biased = [(r["bias"] - one["bias"], r, one) for _, r, one in pairs if "bias" in r]
+        if biased:
+            _, r, one = min(biased, key=lambda p: p[0])
+            out["thin_no_halo"]["darkest"] = {
+                "method": r["method"],
+                "config": describe(r),
+                "one_layer_bias": one["bias"],
+                "two_layers_bias": r["bias"],
+            }
     for scene in ("open", "bunny"):
         sel = by_scene.get(scene, [])
         ours = two(sel)
@@ -632,6 +644,13 @@ def layers_markdown(c: dict) -> list[str]:
             "worse.",
             "",
         ]
+        if "darkest" in t:
+            k = t["darkest"]
+            lines += [
+                f"thin, the pair the second layer darkens most (bias): {k['method']} "
+                f"{k['config']}, {k['two_layers_bias']:+.4f} against {k['one_layer_bias']:+.4f}.",
+                "",
+            ]
     for scene, peers in c.get("fronts", {}).items():
         for peer, f in peers.items():
             lines.append(f"{scene}, against {_peer(peer)}'s front: {f['verdict']}.")

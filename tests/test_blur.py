@@ -23,8 +23,8 @@ def blur_1d(ao, nz, axis, s, fit):
     n, z = nz[..., :3].astype(np.float64), nz[..., 3].astype(np.float64)
     covered = z > 0
     sums = np.zeros((5, h, w))
+    ys, xs = np.mgrid[0:h, 0:w]
     for k in range(-radius, radius + 1):
-        ys, xs = np.mgrid[0:h, 0:w]
         ty, tx = (ys + k, xs) if axis == 1 else (ys, xs + k)
         inside = (ty >= 0) & (ty < h) & (tx >= 0) & (tx < w)
         ty, tx = np.clip(ty, 0, h - 1), np.clip(tx, 0, w - 1)
@@ -36,11 +36,12 @@ def blur_1d(ao, nz, axis, s, fit):
         a = ao[ty, tx]
         sums += [wgt, wgt * a, wgt * k, wgt * k * k, wgt * k * a]
     weight, sa, sk, skk, ska = sums
-    mean = sa / np.where(weight > 0, weight, 1.0)
+    weight = np.where(weight > 0, weight, 1.0)  # uncovered pixels: kept as they are below
+    mean = sa / weight
     if fit:
-        mk = sk / np.where(weight > 0, weight, 1.0)
-        var = skk / np.where(weight > 0, weight, 1.0) - mk * mk
-        slope = (ska / np.where(weight > 0, weight, 1.0) - mk * mean) / np.where(var > 0, var, 1)
+        mk = sk / weight
+        var = skk / weight - mk * mk
+        slope = (ska / weight - mk * mean) / np.where(var > 0, var, 1)
         mean = np.where(var > 1e-3, np.clip(mean - slope * mk, 0.0, 1.0), mean)
     return np.where(covered, mean, ao)
 

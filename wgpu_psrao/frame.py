@@ -93,7 +93,7 @@ class FramePlan:
 
     accumulate: bool = False  # a running mean of the AO over frames (settings.accumulate > 1)
     smooth: bool = False  # the triangle pass writes interpolated vertex normals
-    blur_fit: str = "mean"  # the blur's estimate (settings.BLUR_FITS)
+    blur_fit: str = "linear"  # the blur's estimate (settings.BLUR_FITS; make_plan sets it)
 
     @property
     def ao_raw(self) -> str:

@@ -232,7 +232,7 @@ class Settings:
         help="blur: the taps' weighted mean, or their weighted least-squares line at the "
         "pixel (linear): where the taps lie on one side of it (a crease, a silhouette, the "
         "image edge) the mean is biased by the AO's slope, the line is not, at the price of "
-        "more noise there (docs/effects.md)",
+        'more noise there (docs/frame.md, "The blur")',
     )
     blur_depth_sigma: float = setting(
         0.05,

@@ -25,7 +25,7 @@ def scenes_with_reference(names: list[str], width: int, height: int, rays: int) 
         scene = load_scene(scene_path(name))
         base = scene.render_settings()
         renderer = Renderer(scene, base.replace(width=width, height=height))
-        ref, mask, _ = reference(renderer, base, width, height, rays)
+        ref, mask, _ = reference(renderer, base, width, height, rays, measure_noise=False)
         yield name, base, renderer, ref, mask
 
 

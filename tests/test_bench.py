@@ -641,3 +641,27 @@ def test_blur_radii_flags_set_the_grid(tmp_path, monkeypatch):
     assert main(["bench", "--grid", "tiny", "--out", out]) == 0
     assert [g.blur_radii for g in seen] == [(8, 1), (), bench.TINY.blur_radii]
     assert [g.blur_fits for g in seen] == [bench.TINY.blur_fits, (), bench.TINY.blur_fits]
+
+
+def test_reference_noise_is_measured_from_a_second_set_of_directions():
+    """The bench's noise column: the MAE between two references with independent
+    directions over sqrt(2) is the MAE of one against the truth (here a reference
+    with 16x the rays stands in for it); the standard-error formula overstates it
+    for the reference's quasi-random directions."""
+    from wgpu_psrao import Renderer, load_scene
+    from wgpu_psrao.bench.runner import reference
+    from wgpu_psrao.reference_cli import reference_for_renderer
+
+    scene = load_scene(bench.scene_path("default"))
+    base = scene.render_settings()
+    r = Renderer(scene, base.replace(width=64, height=48))
+    ref, mask, noise = reference(r, base, 64, 48, 64)
+    fine, _ = reference_for_renderer(r, r.settings, rays=1024, seed=3)
+    m = mask.astype(bool)
+    truth_mae = float(np.abs(ref.ao[m].astype(np.float64) - fine.ao[m]).mean())
+    # the fine reference's own error (about a quarter of the coarse one's) inflates
+    # truth_mae a little; a second reference with the same directions would measure 0
+    assert 0.75 * truth_mae < noise.measured < 1.1 * truth_mae, (noise, truth_mae)
+    assert noise.measured < noise.estimated
+    _, _, off = reference(r, base, 64, 48, 64, measure_noise=False)
+    assert off.measured == 0.0 and off.estimated == noise.estimated

@@ -55,6 +55,7 @@ CSV_FIELDS = [
     "mae_unblurred",
     "reference_rays",
     "reference_noise_mae",
+    "reference_noise_measured",
 ]
 
 TRIANGLE_FIELDS = [
@@ -91,6 +92,7 @@ DENSITY_FIELDS = [
     "pixels",
     "reference_rays",
     "reference_noise_mae",
+    "reference_noise_measured",
 ]
 
 PEER_NAMES = {

@@ -7,6 +7,7 @@ import math
 import statistics
 import time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -111,15 +112,51 @@ def settings_of(base, cfg: Config, width: int, height: int):
     )
 
 
-def reference(renderer, base, width: int, height: int, rays: int):
-    """Embree reference at the exact surface of a triangle-id render, its mask and noise MAE."""
+class ReferenceNoise(NamedTuple):
+    """How far the bench's reference is from the truth, as a MAE over the mask.
+
+    estimated: sqrt(2 / pi) x the mean per-pixel standard error, the Monte Carlo
+    formula, which overstates the error of the reference's R2 directions (a
+    randomised quasi-Monte Carlo set converges faster than independent rays);
+    measured: the MAE between the reference and a second one with independent
+    directions (other per-pixel shifts), over sqrt(2): for two independent errors
+    of the same spread E|a - b| = sqrt(2) E|a| (exact for Gaussian ones)."""
+
+    estimated: float
+    measured: float
+
+
+def reference(renderer, base, width: int, height: int, rays: int, measure_noise: bool = True):
+    """Embree reference at the exact surface of a triangle-id render, its mask and its
+    noise (ReferenceNoise; measured 0 where ``measure_noise`` is off: no second trace)."""
     from ..reference_cli import reference_for_renderer
 
     s_ref = base.replace(width=width, height=height, method="gtao", storage="triangle-id", seed=0)
     renderer.render(settings=s_ref, outputs=("ao", "surface"))
     ref, ref_mask = reference_for_renderer(renderer, s_ref, rays=rays, seed=1)
-    noise = float(ref.stderr[ref_mask].mean() * math.sqrt(2 / math.pi)) if ref_mask.any() else 0.0
-    return ref, ref_mask, noise
+    m = ref_mask.astype(bool)
+    if not m.any():
+        return ref, ref_mask, ReferenceNoise(0.0, 0.0)
+    estimated = float(ref.stderr[m].mean() * math.sqrt(2 / math.pi))
+    measured = 0.0
+    if measure_noise:
+        other, _ = reference_for_renderer(renderer, s_ref, rays=rays, seed=2)
+        diff = ref.ao[m].astype(np.float64) - other.ao[m].astype(np.float64)
+        measured = float(np.abs(diff).mean() / math.sqrt(2))
+    return ref, ref_mask, ReferenceNoise(estimated, measured)
+
+
+def noise_fields(grid: Grid, noise: ReferenceNoise) -> dict:
+    """runs.csv's and density.csv's reference columns."""
+    return {
+        "reference_rays": grid.reference_rays,
+        "reference_noise_mae": noise.estimated,
+        "reference_noise_measured": noise.measured,
+    }
+
+
+def noise_words(noise: ReferenceNoise) -> str:
+    return f"noise MAE {noise.measured:.4f} measured, {noise.estimated:.4f} by the standard error"
 
 
 # what timed_frames returns besides the per-pass medians
@@ -266,10 +303,10 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
         ref, ref_mask, ref_noise = reference(renderer, base, w, h, grid.reference_rays)
         log(
             f"{name} {w}x{h}: {scene.triangle_count} triangles, reference {grid.reference_rays} "
-            f"rays in {time.perf_counter() - t0:.1f} s (noise MAE ~{ref_noise:.4f})"
+            f"rays twice in {time.perf_counter() - t0:.1f} s ({noise_words(ref_noise)})"
         )
         where = {"scene": name, "triangles": scene.triangle_count, "width": w, "height": h}
-        also = {"reference_rays": grid.reference_rays, "reference_noise_mae": ref_noise}
+        also = noise_fields(grid, ref_noise)
         # Round 1 measures every configuration (time, errors, the other blur half-widths),
         # each later round times them all again in the same order.
         runs = []
@@ -495,13 +532,12 @@ def run_density_sweep(grid: Grid, report: Report, bar, done: list, total: int, l
                     "height": h,
                     **row,
                     "ms": row["sum_pass_ms"],
-                    "reference_rays": grid.reference_rays,
-                    "reference_noise_mae": ref_noise,
+                    **noise_fields(grid, ref_noise),
                 }
             )
             done[0] += 1
             bar(done[0], total)
         log(
-            f"density {scene.triangle_count} triangles: reference noise MAE ~{ref_noise:.4f}, "
+            f"density {scene.triangle_count} triangles: reference {noise_words(ref_noise)}, "
             f"{time.perf_counter() - t0:.1f} s"
         )

@@ -203,6 +203,45 @@ def test_front_check_finds_the_budgets_where_psrao_is_above():
     assert c["verdict"].endswith(": 1 where its best is worse (4.0 ms)")
 
 
+def test_front_check_reads_its_budgets_against_the_rounds_spread():
+    def mk(m, t, lo, hi, e):
+        return {
+            "method": m,
+            "sum_pass_ms": t,
+            "sum_pass_min_ms": lo,
+            "sum_pass_max_ms": hi,
+            "mae": e,
+        }
+
+    ours = [mk("psrao-h/float", 5.0, 4.0, 6.0, 0.01)]
+    peer = [
+        mk("gtao", *x)
+        for x in (
+            (2.0, 1.9, 2.1, 0.2),
+            (3.0, 2.9, 3.1, 0.3),
+            (4.5, 4.4, 4.6, 0.02),
+            (8.0, 7.9, 8.1, 0.015),
+        )
+    ]
+    c = bench.front_check(ours, peer)
+    # as measured: no frame of ours up to its 5 ms median
+    assert [a["budget_ms"] for a in c["above"]] == [2.0, 3.0, 4.5]
+    s = c["spread"]
+    # at 3 ms even its fastest round (4 ms) has no frame while the peer's slowest 2.1 ms
+    # one does: decided; at 2 ms the peer's slowest has none, at 4.5 ms ours' fastest
+    # beats the peer's slowest: within the spread
+    assert s["above_budgets_ms"] == [3.0] and (s["above"], s["no_frame"], s["worse"]) == (1, 1, 0)
+    # at or below even at its slowest (6 ms) against the peer's fastest: only at 8 ms
+    assert s["below"] == 1 and s["within_spread"] == 3
+    assert "with the rounds' spread" in c["verdict"] and "above at 1 (1 below" in c["verdict"]
+    # a factor scales the peer as in the measured reading: at 0.5x the 8 ms budget fails
+    c = bench.front_check(ours, peer, 0.5)
+    assert c["spread"]["below"] == 0 and c["spread"]["above"] == 1
+    # rows without the spread (older runs): the measured reading alone
+    bare = [{k: r[k] for k in ("method", "sum_pass_ms", "mae")} for r in ours + peer]
+    assert "spread" not in bench.front_check(bare[:1], bare[1:])
+
+
 def test_density_and_thin_checks():
     def row(method, tri, steps, mae, ms=1.0, scene="thin"):
         return {

@@ -289,12 +289,60 @@ def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict
             span = lo if lo == hi else f"{lo} .. {hi}"
             parts.append(f"{len(worse)} where its best is worse ({span} ms)")
         verdict += ": " + ", ".join(parts)
-    return {
+    out = {
         "verdict": verdict,
         "budgets": len(budgets),
         "above": above,
         "no_frame": len(none),
         "worse": len(worse),
+    }
+    spread = spread_check(ours, peer, factor, budgets)
+    if spread is not None:
+        out["spread"] = spread
+        out["verdict"] += (
+            f"; with the rounds' spread (ours at its fastest, the peer at its slowest) "
+            f"above at {spread['above']} ({spread['no_frame']} below its cheapest frame), "
+            f"at or below with ours at its slowest and the peer at its fastest at "
+            f"{spread['below']}"
+        )
+    return out
+
+
+def _timed(rows: list[dict], key: str) -> list[dict]:
+    return [{**r, "sum_pass_ms": r[key]} for r in rows]
+
+
+def spread_check(
+    ours: list[dict], peer: list[dict], factor: float, budgets: list[float]
+) -> dict | None:
+    """front_check's budgets read against the timing spread of the rounds (runs.csv's
+    sum_pass_min_ms and sum_pass_max_ms). ``above``: budgets where ours, every
+    configuration timed at its fastest round, is still above ``factor`` x the peer at
+    its slowest (decided by the run against ours; a subset of front_check's). ``below``:
+    budgets where ours at its slowest is at or below the peer at its fastest (decided
+    for ours). The rest lie within this machine's timing spread (docs/bench.md). None
+    for rows without the spread (older runs)."""
+    keys = ("sum_pass_min_ms", "sum_pass_max_ms")
+    if not ours or not peer or any(r.get(k) in (None, "") for r in ours + peer for k in keys):
+        return None
+    fast, slow = _timed(ours, keys[0]), _timed(peer, keys[1])
+    ours_slow, peer_fast = _timed(ours, keys[1]), _timed(peer, keys[0])
+    above, no_frame, below = [], 0, 0
+    for t in budgets:
+        o, p = best_within(fast, t), best_within(slow, t)
+        if p is not None and (o is None or o["mae"] > factor * p["mae"]):
+            above.append(t)
+            no_frame += o is None
+        o, p = best_within(ours_slow, t), best_within(peer_fast, t)
+        if p is not None and o is not None and o["mae"] <= factor * p["mae"]:
+            below += 1
+    return {
+        "above": len(above),
+        "no_frame": no_frame,
+        "worse": len(above) - no_frame,
+        "below": below,
+        "within_spread": len(budgets) - len(above) - below,
+        "above_budgets_ms": above,
     }
 
 
@@ -533,6 +581,17 @@ def hidden_markdown(rows: list[dict]) -> list[str]:
     return [*lines, ""]
 
 
+#: how the verdicts' second reading (spread_check) is meant
+SPREAD_WORDS = (
+    "Each verdict is read twice: as measured (each configuration at the median of its "
+    "rounds), and against the rounds' spread: 'above' counts the budgets where psrao, "
+    "every configuration at its fastest round, is still above the peer at its slowest "
+    "(decided against psrao by this run), 'at or below' those where psrao at its slowest "
+    "is at or below the peer at its fastest (decided for it); the rest lie within the "
+    'machine\'s timing spread (docs/bench.md, "Run to run").'
+)
+
+
 def checks_markdown(checks: dict) -> list[str]:
     lines = ["## Checks against the targets of issue 10", ""]
     pc = checks.get("pareto", {})
@@ -540,6 +599,8 @@ def checks_markdown(checks: dict) -> list[str]:
         lines += [
             "Pareto check: at each time budget at which either has a run, the best MAE of "
             "each psrao march (all its storages) within it against each peer's within it.",
+            "",
+            SPREAD_WORDS,
             "",
             "| scene | march | peer | verdict |",
             "|---|---|---|---|",
@@ -625,6 +686,8 @@ def layers_markdown(c: dict) -> list[str]:
         "## Checks against the targets of issue 11",
         "",
         "psrao with two layers: both marches, every storage.",
+        "",
+        SPREAD_WORDS,
         "",
     ]
     if "default_half_gtao" in c:

@@ -519,7 +519,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         bt = bench.best_within([r for r in runs if r["method"] == "rtao"], summary["budget_ms"])
         assert rt_cell == (f"{bt['mae']:.4f}" if bt else "-")
         if best and bp:  # bold where psrao is at least as accurate as every screen-space peer
-            assert cell.startswith("**") == (float(cell.strip("*")) <= bp["mae"] + 5e-5), line
+            # (compared unrounded, as the report does: within 5e-5 of the peer a rounded
+            # cell would read as a tie either way)
+            assert cell.startswith("**") == (best["mae"] <= bp["mae"]), line
     # what the guard band and the back layer cost, per scene
     hidden = summary["checks"]["hidden"]
     assert [h["variant"] for h in hidden] == [v[0] for v in bench.runner.HIDDEN_VARIANTS]

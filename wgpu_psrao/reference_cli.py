@@ -9,7 +9,10 @@ render's export (ao.npy, mask.npy, position.npy, normal.npy, meta.json, ...)
 plus:
 
 - ``reference_ao.npy``: (H, W) float32 accessibility A(x) in [0, 1], 1 off the mask;
-- ``reference_stderr.npy``: (H, W) float32 per-pixel Monte Carlo standard error;
+- ``reference_stderr.npy``: (H, W) float32 per-pixel Monte Carlo standard error
+  (sample deviation / sqrt(rays); the R2 directions converge faster than
+  independent rays, so it overstates the reference's error, about fourfold at
+  1024 rays: docs/bench.md, "The ground truth");
 - ``meta.json`` gains a ``"reference"`` entry: rays, seed, offset, time, mean and
   max standard error, and the render's error against the reference.
 

@@ -72,6 +72,26 @@ def test_export_without_blur_has_no_blurred_file(tmp_path):
     assert not (exp / "ao_blurred.npy").exists() and (exp / "ao.npy").exists()
 
 
+@pytest.mark.gpu
+def test_iterations_view_exports_the_marchs_iterations_per_direction(tmp_path):
+    exp = tmp_path / "exp"
+    args = ["render", "-o", str(tmp_path / "i.png"), "--march", "hierarchical", *SMALL]
+    assert main([*args, "--steps", "64", "--view", "iterations", "--export", str(exp)]) == 0
+    it, mask = np.load(exp / "iterations.npy"), np.load(exp / "mask.npy")
+    meta = json.loads((exp / "meta.json").read_text())
+    assert "iterations.npy" in meta["files"] and it.shape == mask.shape and it.dtype == np.float32
+    assert np.all(it[~mask] == 0) and it[mask].min() >= 0 and it[mask].mean() > 1
+    # each pixel's mean over its 4 directions: the largest sum is what the pass's atomic
+    # maximum counted, and no direction's mean passes the cap
+    march = meta["march"]
+    assert round(float((it * 4).max())) == march["max_iterations_per_pixel"]
+    assert it.max() <= march["cap"] == 64
+    # the file follows the view, like every export
+    again = tmp_path / "again"
+    assert main([*args, "--export", str(again)]) == 0
+    assert not (again / "iterations.npy").exists()
+
+
 @pytest.mark.parametrize(
     "args, culprit",
     [

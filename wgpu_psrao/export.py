@@ -106,7 +106,8 @@ def write_directory(out_dir: str | Path, files: dict[str, bytes]) -> list[Path]:
 def export_files(renderer, frame, settings) -> dict[str, bytes]:
     """The files of ``render --export``, following what the frame has: ao.npy (+
     ao_blurred.npy) where it has AO, mask.npy, position.npy, normal.npy,
-    shading_normal.npy where it has smooth shading, meta.json (listing them)."""
+    shading_normal.npy where it has smooth shading, iterations.npy with the
+    "iterations" view, meta.json (listing them)."""
     plan = frame.plan
     mask, position, normal = renderer.surface()
     files = {}
@@ -119,6 +120,8 @@ def export_files(renderer, frame, settings) -> dict[str, bytes]:
     files["normal.npy"] = npy_bytes(normal)
     if plan.smooth:
         files["shading_normal.npy"] = npy_bytes(renderer.shading_normal())
+    if plan.view == "iterations" and plan.hiz:
+        files["iterations.npy"] = npy_bytes(renderer.iterations())
     meta = metadata(renderer, frame, settings)
     meta["files"] = [*files, "meta.json"]
     files["meta.json"] = json.dumps(meta, indent=2).encode()

@@ -769,6 +769,17 @@ class Renderer:
         out[~mask] = 0.0
         return out.astype(np.float32)
 
+    def iterations(self) -> np.ndarray:
+        """(H, W) float32: per pixel, the hierarchical march's traversal iterations per
+        direction (its directions' mean; 0 where no pixel is marched), what the
+        "iterations" view shows as a heatmap. Only after a render with that view."""
+        plan = getattr(self, "last_plan", None)
+        if plan is None or plan.view != "iterations" or "ao_iterations" not in self.res:
+            raise culprit(
+                "iterations", "the last render did not count them (render with view 'iterations')"
+            )
+        return self.read_texture("ao_iterations").copy()
+
     def march_stats(self) -> dict | None:
         """What the last hierarchical AO pass counted: directions the iteration cap cut
         short (``cut_short``), pixels marched, the most iterations of one pixel (all

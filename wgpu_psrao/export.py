@@ -120,7 +120,7 @@ def export_files(renderer, frame, settings) -> dict[str, bytes]:
     files["normal.npy"] = npy_bytes(normal)
     if plan.smooth:
         files["shading_normal.npy"] = npy_bytes(renderer.shading_normal())
-    if plan.view == "iterations" and plan.hiz:
+    if plan.counts_iterations:
         files["iterations.npy"] = npy_bytes(renderer.iterations())
     meta = metadata(renderer, frame, settings)
     meta["files"] = [*files, "meta.json"]

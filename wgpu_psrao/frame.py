@@ -131,6 +131,11 @@ class FramePlan:
         """The frame builds a depth pyramid: psrao's hierarchical march reads it."""
         return self.ao and self.method == "psrao" and self.march == "hierarchical"
 
+    @property
+    def counts_iterations(self) -> bool:
+        """The hierarchical march writes its iterations per direction (the view's)."""
+        return self.hiz and self.view == "iterations"
+
     def pass_names(self) -> list[str]:
         names = ["triangle", "surface"]
         if self.back:

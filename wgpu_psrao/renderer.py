@@ -774,7 +774,7 @@ class Renderer:
         direction (its directions' mean; 0 where no pixel is marched), what the
         "iterations" view shows as a heatmap. Only after a render with that view."""
         plan = getattr(self, "last_plan", None)
-        if plan is None or plan.view != "iterations" or "ao_iterations" not in self.res:
+        if plan is None or not plan.counts_iterations:
             raise culprit(
                 "iterations", "the last render did not count them (render with view 'iterations')"
             )

@@ -309,6 +309,7 @@ def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict
 
 
 def _timed(rows: list[dict], key: str) -> list[dict]:
+    """``rows`` with ``key`` as the time the checks read (their ``sum_pass_ms``)."""
     return [{**r, "sum_pass_ms": r[key]} for r in rows]
 
 
@@ -325,11 +326,11 @@ def spread_check(
     keys = ("sum_pass_min_ms", "sum_pass_max_ms")
     if not ours or not peer or any(r.get(k) in (None, "") for r in ours + peer for k in keys):
         return None
-    fast, slow = _timed(ours, keys[0]), _timed(peer, keys[1])
-    ours_slow, peer_fast = _timed(ours, keys[1]), _timed(peer, keys[0])
+    ours_fast, ours_slow = _timed(ours, keys[0]), _timed(ours, keys[1])
+    peer_fast, peer_slow = _timed(peer, keys[0]), _timed(peer, keys[1])
     above, no_frame, below = [], 0, 0
     for t in budgets:
-        o, p = best_within(fast, t), best_within(slow, t)
+        o, p = best_within(ours_fast, t), best_within(peer_slow, t)
         if p is not None and (o is None or o["mae"] > factor * p["mae"]):
             above.append(t)
             no_frame += o is None
@@ -1145,7 +1146,7 @@ def read_csv(path, missing_ok: bool = False) -> list[dict]:
 
 def density_from_csv(rows: list[dict]) -> list[dict]:
     """density.csv's rows as the checks read them: its "ms" is the sum of the passes."""
-    return [{**r, "sum_pass_ms": r["ms"]} for r in rows]
+    return _timed(rows, "ms")
 
 
 def round_trip(report):

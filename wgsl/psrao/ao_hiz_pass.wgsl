@@ -162,16 +162,16 @@ fn part_not_above(a: f32, b: f32) -> vec2f {
     return vec2f(1.0, 0.0);
 }
 
-// The first ray distance in the screen span [fa0, fb0] of texel `c` (its centre)
-// at which the ray is inside the texel's solid, PS_BIG where it is nowhere: behind
-// its front plane pt and in front of its back plane (bn, bp: lib_layers.wgsl),
+// The ray distances [t_in, t_out] in the screen span [fa0, fb0] of texel `c` (its
+// centre) over which the ray is inside the texel's solid, (PS_BIG, PS_BIG) where
+// it is nowhere: behind its front plane pt and in front of its back plane (bn, bp: lib_layers.wgsl),
 // and between the two planes' depths at the centre. The planes are exact along
 // the centre's eye ray only; away from it a grazing back plane (a pole's top
 // cap seen from below) bounds nothing, and the solid it left open reached back
 // to the wall behind the pole (over-occlusion there, 128x96). Within the clamp
 // the planes' distances and the inverse depth are each affine along the span,
 // so every condition holds on one interval.
-fn solid_entry(s: PsSegment, pt: PsPatch, bn: vec3f, bp: vec3f, fa0: f32, fb0: f32, c: vec2f) -> f32 {
+fn solid_inside(s: PsSegment, pt: PsPatch, bn: vec3f, bp: vec3f, fa0: f32, fb0: f32, c: vec2f) -> vec2f {
     let izf = ps_plane_inv_depth(c, pt.n, pt.n * pt.d);
     let izb = ps_plane_inv_depth(c, bn, bp);
     let ia = seg_iz(s, fa0);
@@ -181,7 +181,7 @@ fn solid_entry(s: PsSegment, pt: PsPatch, bn: vec3f, bp: vec3f, fa0: f32, fb0: f
     let u0 = max(p1.x, p2.x);
     let u1 = min(p1.y, p2.y);
     if (!(u0 <= u1)) {
-        return PS_BIG;
+        return vec2f(PS_BIG);
     }
     let fa = fa0 + (fb0 - fa0) * u0;
     let fb = fa0 + (fb0 - fa0) * u1;
@@ -192,10 +192,11 @@ fn solid_entry(s: PsSegment, pt: PsPatch, bn: vec3f, bp: vec3f, fa0: f32, fb0: f
     let behind = part_not_above(dot(pt.n, xa) - pt.d, dot(pt.n, xb) - pt.d);
     let before = part_not_above(dot(bn, bp - xa), dot(bn, bp - xb));
     let lo = max(behind.x, before.x);
-    if (lo <= min(behind.y, before.y)) {
-        return ta + (tb - ta) * lo;
+    let hi = min(behind.y, before.y);
+    if (lo <= hi) {
+        return vec2f(ta + (tb - ta) * lo, ta + (tb - ta) * hi);
     }
-    return PS_BIG;
+    return vec2f(PS_BIG);
 }
 //!endif
 
@@ -282,6 +283,9 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
             var t_patch = PS_BIG;
 //!if LAYERS
             let bp = textureLoad(in_back_position, cur, 0);
+            // The ray distances of the patch span where the ray is in front of the
+            // surface somewhere (the solid test below leaves them out).
+            var in_front_span = vec2f(PS_BIG);
 //!endif
             if (span.x <= span.y) {
                 let ta = seg_t(s, span.x);
@@ -315,11 +319,10 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                     t_patch = ta + (tb - ta) * (sa / (sa - sb));
                 }
 //!if LAYERS
-                // Behind the front plane all across: inside the solid wherever it
-                // is also in front of the back plane (solid_entry).
-                if (t_patch == PS_BIG && sa <= 0.0 && sb <= 0.0 && bp.w != 0.0) {
-                    let bn = textureLoad(in_back_normal, cur, 0).xyz;
-                    t_patch = solid_entry(s, pt, bn, bp.xyz, span.x, span.y, vec2f(cur) + 0.5);
+                // Behind the front plane all across: the span is inside the solid
+                // wherever the ray is also in front of the back plane (below).
+                if (!(sa <= 0.0 && sb <= 0.0)) {
+                    in_front_span = vec2f(ta, tb);
                 }
 //!endif
 //!if PEEL
@@ -343,26 +346,30 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                 exit_front = span.y == f_exit && sb > 0.0;
             }
 //!if LAYERS
-            // Past a side that does not continue the plane (a silhouette) the patch
-            // stops at the centre line, but the solid does not stop there: a thin
-            // object's texels are all silhouette, and the rays that pass through
-            // it past the centre lines (a wall's rays into a pole from behind)
-            // were open (thin, 256 directions: MAE 0.0026 -> 0.0019). There the
-            // texel's solid counts too, as the linear march counts it over the
-            // whole texel; its silhouette lies on average at the texel's edge.
-            if (bp.w != 0.0 && (t_patch == PS_BIG || FALLOFF != 0u)) {
+            // The solid (solid_inside), tested once over the whole texel. Where the
+            // ray is behind the front plane all across the patch span, the span
+            // counts; past a side that does not continue the plane (a silhouette)
+            // the patch stops at the centre line, but the solid does not stop
+            // there: a thin object's texels are all silhouette, and the rays that
+            // pass through it past the centre lines (a wall's rays into a pole from
+            // behind) were open (thin, 256 directions: MAE 0.0026 -> 0.0019). There
+            // the texel's solid counts too, as the linear march counts it over the
+            // whole texel; its silhouette lies on average at the texel's edge. The
+            // rest of the span, where the ray is in front of the surface (in front
+            // of a plane, or of a ridge's other plane), is left out. One call site
+            // instead of three: on a CPU adapter every branch of the loop body runs
+            // masked, so its code costs whether or not a lane takes it (thin: the
+            // AO pass 60 -> 52 ms at 192x144, 16 directions; the same AO with
+            // falloff none, and within 1e-3 with a falloff: t rounds differently).
+            let outside = !(span.x == f && span.y == f_exit);  // past a centre line
+            if (bp.w != 0.0 && (t_patch == PS_BIG || FALLOFF != 0u) && (outside || in_front_span.x == PS_BIG)) {
                 let bn = textureLoad(in_back_normal, cur, 0).xyz;
-                let c = vec2f(cur) + 0.5;
-                if (span.x > span.y) {
-                    t_patch = min(t_patch, solid_entry(s, pt, bn, bp.xyz, f, f_exit, c));
-                } else {
-                    if (span.x > f) {
-                        t_patch = min(t_patch, solid_entry(s, pt, bn, bp.xyz, f, span.x, c));
-                    }
-                    if (span.y < f_exit) {
-                        t_patch = min(t_patch, solid_entry(s, pt, bn, bp.xyz, span.y, f_exit, c));
-                    }
+                let inside = solid_inside(s, pt, bn, bp.xyz, f, f_exit, vec2f(cur) + 0.5);
+                var t_in = inside.x;
+                if (t_in >= in_front_span.x && t_in < in_front_span.y) {
+                    t_in = select(PS_BIG, in_front_span.y, inside.y >= in_front_span.y);
                 }
+                t_patch = min(t_patch, t_in);
             }
 //!endif
             front_before = exit_front;

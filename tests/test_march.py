@@ -217,6 +217,24 @@ def test_pyramid_bounds_are_conservative_against_float64():
         assert np.array_equal(cells[..., 1], blocks[..., 1].min(axis=(1, 3)))
 
 
+def test_pyramid_padding_is_empty_after_resizes_and_repeated_frames():
+    """The base pass covers the padded level 0 only the first time a texture serves a
+    render size, later frames only the image's workgroups (passes/hiz.py,
+    base_groups): after frames at a grown render grid (a guard band) and back, each
+    twice, the pyramid is a fresh renderer's, padding (0, BIG) included."""
+    r, s = hierarchical_frame("thin", size=(96, 72))
+    for band in (8, 0):  # 112 x 88 (new textures), then 96 x 72 again
+        r.render(s.replace(guard_band=band), outputs=("ao",))
+        r.render(s.replace(guard_band=band), outputs=("ao",))  # the image's groups only
+    fresh, _ = hierarchical_frame("thin", size=(96, 72))
+    for level in range(hiz_levels((96, 72))):
+        assert np.array_equal(r.read_texture("hiz", level), fresh.read_texture("hiz", level))
+    level0 = r.read_texture("hiz", 0)
+    assert level0.shape[:2] == (128, 128)
+    assert np.all(level0[72:, :] == [0.0, np.float32(3.40282347e38)])
+    assert np.all(level0[:, 96:] == [0.0, np.float32(3.40282347e38)])
+
+
 def test_patch_edges_agree_on_both_sides_and_stop_at_silhouettes():
     r, _ = hierarchical_frame("thin", size=(96, 72))
     patch = r.read_texture("hiz_patch")

@@ -49,6 +49,22 @@ class HizPass(ComputePass):
     shader = "hiz_base_pass.wgsl"
     stage = "surface"  # reads only the surface: re-runs when it does
 
+    def __init__(self) -> None:
+        super().__init__()
+        # (texture generation, render size) whose level-0 padding holds empty cells
+        self._padded: tuple | None = None
+
+    def base_groups(self, r, plan) -> tuple[int, int]:
+        """Workgroups of the base pass: over the padded level 0 the first time a
+        texture serves a render size, over the image after that. Nothing else writes
+        the padding, so its empty cells stay; skipping them saves a CPU adapter the
+        workgroups (192x144 pads to 256x256: 1,024 groups, 432 over the image; thin's
+        hiz pass 4.8 -> 3.4 ms)."""
+        key = (r.res.generation("hiz"), plan.render_size)
+        w, h = plan.render_size if key == self._padded else hiz_size(plan.render_size)
+        self._padded = key
+        return (w + 7) // 8, (h + 7) // 8
+
     def bindings(self, plan):
         from .base import MESH_BINDINGS, storage_bindings
         from .occlusion import BACK_BINDINGS, PEEL_BINDING
@@ -128,8 +144,9 @@ class HizPass(ComputePass):
             if level == 0:
                 cp.set_pipeline(base_pipeline)
                 cp.set_bind_group(0, base_group)
+                cp.dispatch_workgroups(*self.base_groups(r, plan), 1)
             else:
                 cp.set_pipeline(reduce_pipeline)
                 cp.set_bind_group(0, groups[level - 1])
-            cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
+                cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
             cp.end()

@@ -62,8 +62,9 @@ fn patch_mask(texel: vec2i, n: vec3f, p: vec3f, zc: f32) -> u32 {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    // The dispatch covers the padded level 0 (passes/hiz.py): texels beyond the
-    // image are empty cells.
+    // The first dispatch into a texture covers the padded level 0, later ones the
+    // image's workgroups (passes/hiz.py, base_groups): texels beyond the image are
+    // empty cells.
     let padded = textureDimensions(out_hiz);
     if (gid.x >= padded.x || gid.y >= padded.y) {
         return;

@@ -319,15 +319,17 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
                     t_patch = ta + (tb - ta) * (sa / (sa - sb));
                 }
 //!if LAYERS
-                // Behind the front plane all across: the span is inside the solid
-                // wherever the ray is also in front of the back plane (below).
+                // In front of the surface somewhere in the span: the solid test
+                // below leaves the span out. Behind the front plane all across,
+                // the span is inside the solid wherever the ray is also in front
+                // of the back plane.
                 if (!(sa <= 0.0 && sb <= 0.0)) {
                     in_front_span = vec2f(ta, tb);
                 }
 //!endif
 //!if PEEL
-                // Behind the front plane somewhere in the span and not (yet) found
-                // inside the solid: the triangle behind the solid (the peel layer);
+                // Behind the front plane somewhere in the span and no crossing
+                // found: the triangle behind the solid (the peel layer);
                 // an exact hit of a real triangle, so testing more often than needed
                 // adds none.
                 if (t_patch == PS_BIG && (sa <= 0.0 || sb <= 0.0)) {

@@ -164,8 +164,8 @@ fn part_not_above(a: f32, b: f32) -> vec2f {
 
 // The ray distances [t_in, t_out] in the screen span [fa0, fb0] of texel `c` (its
 // centre) over which the ray is inside the texel's solid, (PS_BIG, PS_BIG) where
-// it is nowhere: behind its front plane pt and in front of its back plane (bn, bp: lib_layers.wgsl),
-// and between the two planes' depths at the centre. The planes are exact along
+// it is nowhere: behind its front plane pt and in front of its back plane (bn, bp:
+// lib_layers.wgsl), and between the two planes' depths at the centre. The planes are exact along
 // the centre's eye ray only; away from it a grazing back plane (a pole's top
 // cap seen from below) bounds nothing, and the solid it left open reached back
 // to the wall behind the pole (over-occlusion there, 128x96). Within the clamp

@@ -176,7 +176,7 @@ class Inspector:
                 if app.settings.blur:
                     for name in BLUR_SETTINGS:
                         self._setting(name, changes)
-                for name in ("seed", "noise", "accumulate"):
+                for name in ("seed", "noise", "directions", "accumulate"):
                     self._setting(name, changes)
                 imgui.text(self.accumulation_text())
                 self._record("accumulation")

@@ -36,8 +36,9 @@ def others_hit(first: np.ndarray, mask: np.ndarray, tile: int) -> np.ndarray:
 def test_adaptive_is_the_first_direction_in_open_tiles_and_every_direction_elsewhere(march, layers):
     # bit for bit: where another pixel of the tile found its first direction occluded
     # the pixel's AO is that of all its directions, elsewhere that of its first alone
-    # (the first direction of N is the one direction of a render with N = 1)
-    s = SMALL.replace(march=march, layers=layers)
+    # (the first direction of N is the one direction of a render with N = 1: so with
+    # the R2 sequence; the lattice's N points are other points for each N)
+    s = SMALL.replace(march=march, layers=layers, directions="r2")
     r = Renderer(load_scene(), s)
     r.render(settings=s, outputs=("ao", "surface"))
     every = r.ao().copy()
@@ -81,11 +82,18 @@ def test_adaptive_keeps_an_open_plane_open(march):
     assert mask.sum() > 1000 and np.all(r.ao()[mask] == 1.0)
 
 
-def test_adaptive_is_an_unbiased_estimate():
+@pytest.mark.parametrize(
+    ("march", "directions"),
+    [("linear", "r2"), ("linear", "lattice"), ("hierarchical", "lattice")],
+)
+def test_adaptive_is_an_unbiased_estimate(march, directions):
     # the count depends on the other pixels' first directions, not on the pixel's own:
     # over seeds the mean AO of the covered pixels agrees with all directions' within
-    # the spread of the seeds' means
-    s = SMALL.replace(samples=4)
+    # the spread of the seeds' means. With the lattice the first direction is a
+    # random one of its points (PsAoRay.start): the point next to the cell every
+    # pixel starts in would put every open tile's one direction in one corner of
+    # the hemisphere
+    s = SMALL.replace(samples=4, march=march, directions=directions)
     r = Renderer(load_scene(), s)
     means = {False: [], True: []}
     for seed in range(6):

@@ -94,6 +94,7 @@ class FramePlan:
     accumulate: bool = False  # a running mean of the AO over frames (settings.accumulate > 1)
     smooth: bool = False  # the triangle pass writes interpolated vertex normals
     blur_fit: str = "linear"  # the blur's estimate (settings.BLUR_FITS; make_plan sets it)
+    directions: str = "r2"  # the AO's direction set, resolved (Settings.effective_directions)
 
     @property
     def ao_raw(self) -> str:
@@ -300,6 +301,7 @@ def make_plan(
         accumulate=ao and settings.accumulate > 1,
         smooth=smooth,
         blur_fit=settings.blur_fit,
+        directions=settings.effective_directions,
     )
 
 

@@ -42,6 +42,7 @@ from .gpu import (
     get_context,
     texture_bytes,
 )
+from .lattice import lattice
 from .passes import (
     AO_PASSES,
     AccumulatePass,
@@ -331,6 +332,9 @@ class Renderer:
         u["self_offset"] = self.self_offset(settings)
         u["seed"] = settings.seed
         u["noise"] = NOISES.index(settings.noise)
+        lat = lattice(max(settings.samples, 1))
+        u["lattice_g"] = lat.g
+        u["lattice_basis"] = (*lat.b1, *lat.b2)
         u["tri_count"] = self.triangle_count
         u["near"] = near
         u["depth_lo"] = max(float(depths.min()), near)

@@ -38,6 +38,9 @@ MARCHES = ("linear", "hierarchical")
 BACK_PASSES = ("auto", "raster", "compute")
 STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
+DIRECTIONS = ("auto", "r2", "lattice")
+#: the methods whose AO reads a hemisphere direction sequence (lib_sequence.wgsl)
+SEQUENCE_METHODS = ("psrao", "ssao", "rtao")
 BLUR_FITS = ("mean", "linear")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
@@ -212,6 +215,18 @@ class Settings:
         "its 16 pixels offset by a stratified lattice: each pixel alone is as random as "
         "with white, and the blur averages a stratified set 16 times denser)",
     )
+    directions: str = setting(
+        "auto",
+        choices=DIRECTIONS,
+        stage="ao",
+        shader=True,
+        help="the point set on the square that each pixel maps to its cosine-weighted "
+        "directions (psrao, ssao, rtao): r2 (the R2 sequence, rotated per pixel) or lattice "
+        "(a rank-1 lattice of --samples points, shifted per pixel within one cell: as "
+        "unbiased, better stratified, and neighbouring pixels march similar directions "
+        "together); auto: lattice, but r2 for psrao's linear march (the thesis' frame, "
+        "kept bit for bit)",
+    )
     accumulate: int = setting(
         1,
         lo=1,
@@ -301,6 +316,15 @@ class Settings:
             return self.steps
         hierarchical = self.method == "psrao" and self.march == "hierarchical"
         return HIERARCHICAL_CAP if hierarchical else DEFAULT_STEPS
+
+    @property
+    def effective_directions(self) -> str:
+        """The direction set a render uses: ``directions``, or for auto the lattice but
+        for psrao's linear march (the thesis' R2 sequence)."""
+        if self.directions != "auto":
+            return self.directions
+        linear = self.method == "psrao" and self.march == "linear"
+        return "r2" if linear else "lattice"
 
     def as_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)

@@ -23,6 +23,7 @@ _TYPES: dict[str, tuple[int, int, str, int]] = {
     "vec3f": (12, 16, "<f4", 3),
     "vec4f": (16, 16, "<f4", 4),
     "vec4u": (16, 16, "<u4", 4),
+    "vec4i": (16, 16, "<i4", 4),
     "mat4x4f": (64, 16, "<f4", 16),
 }
 
@@ -107,6 +108,8 @@ FRAME_PARAMS = StructSpec(
         ("thickness", "f32", "vbao: constant thickness of every depth sample, world units"),
         ("guard", "u32", "guard band: extra texels on every side of the render grid"),
         ("noise", "u32", "per-pixel noise: 0 white, 1 interleaved (read from ps_frame_counts)"),
+        ("lattice_g", "u32", "--directions lattice: generator g of the rank-1 lattice"),
+        ("lattice_basis", "vec4i", "and its reduced basis b1 (xy), b2 (zw), units of 1/samples"),
     ),
 )
 

@@ -73,6 +73,7 @@ class AoPass(ComputePass):
 
     def defines(self, plan):
         d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
+        d["LATTICE"] = int(plan.directions == "lattice")
         if plan.peel:
             d["PEEL"] = 1
         if plan.adaptive:

@@ -62,6 +62,9 @@ class SsaoPass(ScreenSpacePass):
     shader = "ssao_pass.wgsl"
     uses_steps = False
 
+    def defines(self, plan):
+        return {"LATTICE": int(plan.directions == "lattice")}  # lib_sequence.wgsl
+
 
 class HbaoPass(ScreenSpacePass):
     """Horizon-based AO (Bavoil, Sainz, Dimitrov 2008)."""

@@ -46,6 +46,9 @@ class RtaoPass(ComputePass):
     def constants(self, plan):
         return {"FALLOFF": FALLOFF_CODES[plan.falloff]}
 
+    def defines(self, plan):
+        return {"LATTICE": int(plan.directions == "lattice")}  # lib_sequence.wgsl
+
     def bvh_for(self, r):
         """The BVH of the renderer's scene (built once per geometry version)."""
         import time

@@ -9,6 +9,7 @@
 // Mapping: samples = rays per pixel; steps unused; radius = ray length R.
 // falloff none: any hit ends a ray; otherwise the nearest hit is weighted.
 //! include "lib_screen.wgsl"
+//! include "lib_sequence.wgsl"
 //! include "lib_intersect.wgsl"
 //! include "lib_mesh.wgsl"
 
@@ -117,7 +118,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let samples = max(ps_frame_counts.samples, 1u);
     var occlusion = 0.0;
     for (var i = 0u; i < samples; i++) {
-        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        let w = basis * ps_cosine_hemisphere(ps_sequence(i, shift, 0u));
         let t = trace(o, w, r);
         if (t > 0.0) {
             occlusion += ps_hit_weight(t, r);

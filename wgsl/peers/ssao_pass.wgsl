@@ -10,6 +10,7 @@
 // lengths mix(0.1, 1, s^2) R (more points near the centre), and the depth of
 // the stored surface taken on its triangle's plane, not at the texel centre.
 //! include "lib_screen.wgsl"
+//! include "lib_sequence.wgsl"
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -34,7 +35,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let samples = max(ps_frame_counts.samples, 1u);
     var occlusion = 0.0;
     for (var i = 0u; i < samples; i++) {
-        let w = basis * ps_cosine_hemisphere(ps_r2(i, shift));
+        let w = basis * ps_cosine_hemisphere(ps_sequence(i, shift, 0u));
         let s = (f32(i) + jitter) / f32(samples);
         let q = p + w * (r * mix(0.1, 1.0, s * s));
         let px = ps_ss_project(q);

@@ -23,6 +23,7 @@
 //! include "lib_march.wgsl"
 //! include "lib_patch.wgsl"
 //! include "lib_sampling.wgsl"
+//! include "lib_sequence.wgsl"
 //! include "storage_{STORAGE}.wgsl"
 //!if LAYERS
 //! include "lib_layers.wgsl"
@@ -429,7 +430,7 @@ fn ps_hiz_direction(ray: PsAoRay, j: u32) -> PsHizDirection {
     let clip_o = ray.clip_o;
     let s0 = ray.s0;
     let r = ps_frame.radius;
-    let w = ray.basis * ps_cosine_hemisphere(ps_r2(j, ray.shift));
+    let w = ray.basis * ps_cosine_hemisphere(ps_sequence(j, ray.shift, ray.start));
     let end = ps_march_end(o, w, r, clip_o, s0, vec2f(ps_frame.size));
     let reach = end.reach;
     let clip_e = end.clip_e;

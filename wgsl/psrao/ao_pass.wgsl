@@ -13,6 +13,7 @@
 //! include "lib_intersect.wgsl"
 //! include "lib_march.wgsl"
 //! include "lib_sampling.wgsl"
+//! include "lib_sequence.wgsl"
 //! include "storage_{STORAGE}.wgsl"
 //!if LAYERS
 //! include "lib_layers.wgsl"
@@ -28,7 +29,7 @@ fn ps_march_direction(ray: PsAoRay, j: u32) -> f32 {
     let size = ps_frame.size;
     let fsize = vec2f(size);
     let r = ps_frame.radius;
-    let w = ray.basis * ps_cosine_hemisphere(ps_r2(j, ray.shift));
+    let w = ray.basis * ps_cosine_hemisphere(ps_sequence(j, ray.shift, ray.start));
     // March segment o -> o + R w, clipped to the near plane (lib_march.wgsl), then
     // the screen segment to the viewport: steps outside it would read nothing,
     // so all S steps go to the part that can hit stored triangles.

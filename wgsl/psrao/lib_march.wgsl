@@ -68,6 +68,7 @@ struct PsAoRay {
     h: u32,  // the pixel's hash: the linear march's step jitter
     own_id: u32,
     steps: u32,  // the linear march's steps, the hierarchical march's iteration cap
+    start: u32,  // which point of the direction set comes first (lib_sequence.wgsl)
 }
 
 // The pixel's set-up: its origin, frame and noise.
@@ -77,14 +78,24 @@ fn ps_ao_ray(gid: vec3u, px: PsAoPixel) -> PsAoRay {
     // Offset along the geometric normal by the error bound (lib_frame.wgsl).
     let o = p + n * ps_origin_offset(p);
     let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
+    let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
+    // --adaptive marches only the first direction where a tile is open: with the
+    // lattice its first point must be any of them (uniform over the square), not
+    // the one next to the cell every pixel starts in.
+//!if ADAPTIVE
+    let start = ps_pcg(h ^ 0x2c1b3c6du) % max(ps_frame.samples, 1u);
+//!else
+    let start = 0u;
+//!endif
     return PsAoRay(
         o,
         ps_onb(n),
         clip_o,
         ps_clip_to_pixel(clip_o, vec2f(ps_frame.size)),
         ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise),
-        ps_hash3(gid.x, gid.y, ps_frame.seed),
+        h,
         ps_load_id(px.texel),
         max(ps_frame_counts.steps, 1u),
+        start,
     );
 }

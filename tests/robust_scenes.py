@@ -192,9 +192,11 @@ def render_case(
     seed=0,
     r=None,
     march="linear",
+    directions="auto",
 ):
     s = Settings(
         march=march,
+        directions=directions,
         width=W,
         height=H,
         storage=storage,

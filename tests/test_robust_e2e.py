@@ -21,7 +21,7 @@ from wgpu_psrao.settings import Settings
 pytestmark = gpu
 
 STORAGES = ["float", "triangle-id", "packed"]
-N_TESTS = 24  # analytic-scene comparisons in this module (Bonferroni)
+N_TESTS = 27  # analytic-scene comparisons in this module (Bonferroni)
 
 
 def check_case(case, storage, **kw):
@@ -77,6 +77,22 @@ def test_v_groove_hierarchical(alpha):
 
 def test_ceiling_hierarchical():
     assert_matches(S.ceiling_case(), "float", march="hierarchical")
+
+
+# The lattice directions (--directions lattice; the hierarchical march's above take it
+# by default) through the linear march, on the same oracles: cosine-weighted through
+# the disk map as R2's are. catches (the ceiling): lattice coordinates not divided by
+# n (a pixel's points all one direction). A shift confined to part of the
+# cell stays within these tolerances (the pixels' shifts still differ):
+# tests/test_lattice.py checks the cell's coverage and the shader exactly.
+@pytest.mark.parametrize("case", ["floor_wall", "ceiling", "groove90"])
+def test_lattice_directions_on_the_oracles(case):
+    made = {
+        "floor_wall": S.floor_wall_case,
+        "ceiling": S.ceiling_case,
+        "groove90": lambda: S.groove_case(90),
+    }[case]()
+    assert_matches(made, "float", directions="lattice")
 
 
 def test_groove_quadrature_tends_to_infinite_oracle():

@@ -128,6 +128,21 @@ def export_files(renderer, frame, settings) -> dict[str, bytes]:
     return files
 
 
+def directions_used(settings) -> dict | None:
+    """meta.json ``directions``: the set the AO's directions came from; None for the
+    methods that read none (lattice.py, lib_sequence.wgsl)."""
+    from .lattice import lattice
+    from .settings import SEQUENCE_METHODS
+
+    if settings.method not in SEQUENCE_METHODS:
+        return None
+    used = settings.effective_directions
+    if used != "lattice":
+        return {"set": used}
+    lat = lattice(settings.samples)
+    return {"set": used, "points": lat.n, "g": lat.g, "b1": list(lat.b1), "b2": list(lat.b2)}
+
+
 def metadata(renderer, frame, settings) -> dict:
     cam = renderer.camera
     w, h = settings.width, settings.height
@@ -144,6 +159,9 @@ def metadata(renderer, frame, settings) -> dict:
         "right-handed view space looking down -z",
         "settings": settings.as_dict(),
         "steps_used": settings.effective_steps,
+        # the direction set (--directions resolved) and, for the lattice, its generator
+        # and reduced basis (units of 1/samples: lattice.py)
+        "directions": directions_used(settings),
         # texels the first passes rendered beyond each image edge (the setting resolved)
         "guard_band": renderer.guard_band(settings),
         # how the back layer was found (--back-pass resolved), None without one

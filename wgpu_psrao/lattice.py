@@ -72,9 +72,35 @@ def lattice(n: int) -> Lattice:
     return Lattice(n, g, b1, b2)
 
 
+#: R2's step in 0.32 fixed point (lib_sampling.wgsl PS_R2_A1, PS_R2_A2): frame k of an
+#: accumulation moves the pixel's cell point by R2 point k
+R2_STEP = (3242174889, 2447445413)
+
+
+def sequence(lat: Lattice, j, shift, start=0):
+    """Points j of a pixel's lattice sequence as lib_sequence.wgsl ps_lattice computes
+    them, in float64: ``j`` (any shape) the index (frame k = j // n, point (j mod n +
+    start) mod n), ``shift`` the pixel's two 0.32 fixed-point words. (..., 2) in
+    [0, 1)."""
+    import numpy as np
+
+    j = np.asarray(j, dtype=np.uint64)
+    n = np.uint64(lat.n)
+    k = j // n
+    i = (j - k * n + np.uint64(start)) % n
+    sx, sy = (np.asarray(w, dtype=np.uint64) for w in shift)
+    mask = np.uint64(0xFFFFFFFF)
+    ax = (((sx + k * np.uint64(R2_STEP[0])) & mask) >> np.uint64(8)) / 2.0**24
+    ay = (((sy + k * np.uint64(R2_STEP[1])) & mask) >> np.uint64(8)) / 2.0**24
+    x = i + ax * lat.b1[0] + ay * lat.b2[0]
+    y = (i * np.uint64(lat.g)) % n + ax * lat.b1[1] + ay * lat.b2[1]
+    p = np.stack([x, y], axis=-1) / float(lat.n)
+    return p - np.floor(p)
+
+
 def points(lat: Lattice, shift: tuple[float, float] = (0.0, 0.0)):
-    """The lattice's points shifted by a b1 + b2 b (``shift`` = (a, b)), wrapped
-    into [0, 1)^2, in float64: what the shaders' ps_sequence computes per point."""
+    """The lattice's points shifted by a b1 + b b2 (``shift`` = (a, b) in [0, 1)),
+    wrapped into [0, 1)^2, in float64."""
     import numpy as np
 
     i = np.arange(lat.n, dtype=np.float64)

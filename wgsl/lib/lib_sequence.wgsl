@@ -17,17 +17,23 @@
 //! include "lib_frame.wgsl"
 //! include "lib_sampling.wgsl"
 
-fn ps_sequence(j: u32, shift: vec2u, start: u32) -> vec2f {
-//!if LATTICE
-    let n = max(ps_frame.samples, 1u);
+// Point j of the n-point lattice with generator g and reduced basis b1 = basis.xy,
+// b2 = basis.zw (units of 1/n), in the order rotated by `start`, shifted by
+// a b1 + b b2 with (a, b) = the shift (0.32 fixed point) plus R2 point k = j / n.
+fn ps_lattice(j: u32, shift: vec2u, start: u32, n: u32, g: u32, basis: vec4i) -> vec2f {
     let k = j / n;
     let i = (j - k * n + start) % n;
     let ab = vec2f(ps_unit(shift.x + k * PS_R2_A1), ps_unit(shift.y + k * PS_R2_A2));
-    let b = ps_frame.lattice_basis;
-    let cell = ab.x * vec2f(b.xy) + ab.y * vec2f(b.zw);
-    let p = (vec2f(f32(i), f32((i * ps_frame.lattice_g) % n)) + cell) / f32(n);
+    let cell = ab.x * vec2f(basis.xy) + ab.y * vec2f(basis.zw);
+    let p = (vec2f(f32(i), f32((i * g) % n)) + cell) / f32(n);
     // fract rounds to 1.0 just below an integer: keep u < 1 (robustness.md, "Sampling")
     return min(p - floor(p), vec2f(1.0 - 1.0 / 16777216.0));
+}
+
+fn ps_sequence(j: u32, shift: vec2u, start: u32) -> vec2f {
+//!if LATTICE
+    let n = max(ps_frame.samples, 1u);
+    return ps_lattice(j, shift, start, n, ps_frame.lattice_g, ps_frame.lattice_basis);
 //!else
     return ps_r2(j, shift);
 //!endif

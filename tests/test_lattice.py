@@ -72,17 +72,44 @@ def test_a_shift_within_one_cell_covers_the_square_uniformly(n):
     assert chi2 < 160.0, chi2  # 99 degrees of freedom: p ~ 1e-4
 
 
+def same_set(p: np.ndarray, q: np.ndarray) -> bool:
+    """Whether two point sets on the torus are equal (to 1e-6: the shift words keep 24
+    bits, and the cell point is rounded apart from the shift), in any order."""
+    d = p[:, None, :] - q[None, :, :]
+    d -= np.round(d)
+    close = np.abs(d).max(-1) < 1e-6
+    return bool(close.any(1).all() and close.any(0).all())
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 8, 16, 64])
+def test_a_pixels_set_is_the_lattice_shifted_by_its_cell_point(n):
+    # The shift's two words are the cell coordinates (a, b): the set is the lattice
+    # moved by a b1 + b b2, in lattice order. (Read as a shift of the square instead,
+    # the interleaved tile's 16 shifts would collide with lattice points: at n = 8
+    # the offset (1/2, 1/2) is in both, and a tile's sets overlapped; measured on the
+    # default scene, two layers, 8 x 8: 0.0126 against 0.0107.)
+    lat = lattice(n)
+    rng = np.random.default_rng(n)
+    lattice_points = points(lat)
+    for _ in range(20):
+        shift = rng.integers(0, 2**32, 2, dtype=np.uint64)
+        a, b = ((shift >> np.uint64(8)).astype(np.float64) / 2**24).tolist()
+        cell = (a * np.array(lat.b1) + b * np.array(lat.b2)) / n
+        got = sequence(lat, np.arange(n), shift)
+        assert same_set(got, (lattice_points + cell) % 1.0)
+        d = got - lattice_points
+        d -= d[0]
+        assert np.abs(d - np.round(d)).max() < 1e-9
+
+
 def test_sequence_frames_and_start():
     lat = lattice(16)
     shift = (np.uint64(123456789), np.uint64(987654321))
     first = sequence(lat, np.arange(16), shift)
-    # a frame's 16 points are the shifted lattice, in lattice order
-    a, b = (float(w >> np.uint64(8)) / 2**24 for w in shift)
-    np.testing.assert_allclose(first, points(lat, (a, b)), atol=1e-12)
     # start rotates the order, not the set
     rot = sequence(lat, np.arange(16), shift, start=5)
     np.testing.assert_allclose(rot, np.roll(first, -5, axis=0), atol=1e-12)
-    # the next frame is the same lattice at another cell point
+    # the next frame is the same lattice at another cell point: every point moved alike
     second = sequence(lat, np.arange(16, 32), shift)
     assert torus_min_distance(np.concatenate([first, second])) > 0.01
     d = (second - first) - np.round(second - first)
@@ -101,7 +128,7 @@ fn h_kernel(i: u32) {
 """
 
 
-@pytest.mark.parametrize("n", [1, 3, 8, 16, 64, 1000])
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 8, 16, 64, 1000])
 @pytest.mark.gpu
 @requires_gpu
 def test_the_shader_lattice_matches_numpy(n):
@@ -140,6 +167,11 @@ def test_auto_directions_keep_r2_for_the_linear_march_only(tmp_path, capsys):
     assert Settings(march="hierarchical").effective_directions == "lattice"
     assert Settings(method="rtao").effective_directions == "lattice"
     assert Settings(directions="r2", march="hierarchical").effective_directions == "r2"
+    # below four directions auto keeps R2 (two lattice points pair badly); asked for,
+    # the lattice is the lattice
+    assert Settings(march="hierarchical", samples=2).effective_directions == "r2"
+    assert Settings(march="hierarchical", samples=4).effective_directions == "lattice"
+    assert Settings(directions="lattice", samples=2).effective_directions == "lattice"
 
     def ao(**kw):
         s = Settings(**SMALL, **kw)

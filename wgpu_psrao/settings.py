@@ -39,6 +39,13 @@ BACK_PASSES = ("auto", "raster", "compute")
 STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
 DIRECTIONS = ("auto", "r2", "lattice")
+#: --directions auto takes the lattice from this many samples on. Two points of a
+#: lattice lie half a period apart on both axes, and the concentric disk maps such a
+#: pair to two grazing directions more often than two independent points: in the
+#: full run of 7283db2 two lattice directions had 1.05x-1.49x R2's MAE (psrao-h) and
+#: 1.07x-1.61x (rtao) on every scene, four to 64 0.78x-0.99x (docs/march.md, "The
+#: direction set"); three were not measured. One lattice point is R2's one point.
+LATTICE_MIN_SAMPLES = 4
 #: the methods whose AO reads a hemisphere direction sequence (lib_sequence.wgsl)
 SEQUENCE_METHODS = ("psrao", "ssao", "rtao")
 BLUR_FITS = ("mean", "linear")
@@ -224,8 +231,8 @@ class Settings:
         "directions (psrao, ssao, rtao): r2 (the R2 sequence, rotated per pixel) or lattice "
         "(a rank-1 lattice of --samples points, shifted per pixel within one cell: as "
         "unbiased, better stratified, and neighbouring pixels march similar directions "
-        "together); auto: lattice, but r2 for psrao's linear march (the thesis' frame, "
-        "kept bit for bit)",
+        "together); auto: lattice from 4 samples on, but r2 for psrao's linear march (the "
+        "thesis' frame, kept bit for bit)",
     )
     accumulate: int = setting(
         1,
@@ -320,11 +327,12 @@ class Settings:
     @property
     def effective_directions(self) -> str:
         """The direction set a render uses: ``directions``, or for auto the lattice but
-        for psrao's linear march (the thesis' R2 sequence)."""
+        for psrao's linear march (the thesis' R2 sequence) and below
+        LATTICE_MIN_SAMPLES directions."""
         if self.directions != "auto":
             return self.directions
         linear = self.method == "psrao" and self.march == "linear"
-        return "r2" if linear else "lattice"
+        return "r2" if linear or self.samples < LATTICE_MIN_SAMPLES else "lattice"
 
     def as_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)

@@ -61,11 +61,8 @@ def test_a_shift_within_one_cell_covers_the_square_uniformly(n):
     # that overlaps its translates and misses parts of the square)
     lat = lattice(n)
     rng = np.random.default_rng(n)
-    shifts = rng.random((200_000 // n + 1, 2))
-    p = np.concatenate([points(lat, tuple(s)) for s in shifts[:2000]])
-    if len(p) < 100_000:
-        extra = sequence(lat, rng.integers(0, n, 100_000), rng.integers(0, 2**32, (2, 100_000)))
-        p = np.concatenate([p, extra])
+    m = 100_000
+    p = sequence(lat, rng.integers(0, n, m), rng.integers(0, 2**32, (2, m), dtype=np.uint64))
     hist, _, _ = np.histogram2d(p[:, 0], p[:, 1], bins=10, range=[[0, 1], [0, 1]])
     expected = len(p) / 100
     chi2 = float(((hist - expected) ** 2 / expected).sum())

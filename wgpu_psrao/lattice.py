@@ -92,10 +92,7 @@ def sequence(lat: Lattice, j, shift, start=0):
     mask = np.uint64(0xFFFFFFFF)
     ax = (((sx + k * np.uint64(R2_STEP[0])) & mask) >> np.uint64(8)) / 2.0**24
     ay = (((sy + k * np.uint64(R2_STEP[1])) & mask) >> np.uint64(8)) / 2.0**24
-    x = i + ax * lat.b1[0] + ay * lat.b2[0]
-    y = (i * np.uint64(lat.g)) % n + ax * lat.b1[1] + ay * lat.b2[1]
-    p = np.stack([x, y], axis=-1) / float(lat.n)
-    return p - np.floor(p)
+    return _placed(lat, i, ax, ay)
 
 
 def points(lat: Lattice, shift: tuple[float, float] = (0.0, 0.0)):
@@ -103,9 +100,14 @@ def points(lat: Lattice, shift: tuple[float, float] = (0.0, 0.0)):
     wrapped into [0, 1)^2, in float64."""
     import numpy as np
 
-    i = np.arange(lat.n, dtype=np.float64)
-    a, b = shift
+    return _placed(lat, np.arange(lat.n, dtype=np.uint64), *shift)
+
+
+def _placed(lat: Lattice, i, a, b):
+    """Lattice points ``i`` moved by a b1 + b b2, wrapped into [0, 1)^2 (float64)."""
+    import numpy as np
+
     x = i + a * lat.b1[0] + b * lat.b2[0]
-    y = (i * lat.g) % lat.n + a * lat.b1[1] + b * lat.b2[1]
-    p = np.stack([x, y], axis=-1) / lat.n
+    y = (i * np.uint64(lat.g)) % np.uint64(lat.n) + a * lat.b1[1] + b * lat.b2[1]
+    p = np.stack(np.broadcast_arrays(x, y), axis=-1) / float(lat.n)
     return p - np.floor(p)

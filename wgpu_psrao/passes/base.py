@@ -86,6 +86,11 @@ def layout_entry(b: Binding, visibility: int) -> dict:
     raise ValueError(b.kind)
 
 
+def sequence_defines(plan) -> dict:
+    """The define of the passes that include lib_sequence.wgsl: which direction set."""
+    return {"LATTICE": int(plan.directions == "lattice")}
+
+
 class Pass:
     """A pass: its bindings, its shader defines and how to encode it."""
 

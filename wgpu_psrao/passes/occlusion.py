@@ -16,6 +16,7 @@ from .base import (
     MESH_BINDINGS,
     Binding,
     ComputePass,
+    sequence_defines,
     storage_bindings,
 )
 
@@ -73,7 +74,7 @@ class AoPass(ComputePass):
 
     def defines(self, plan):
         d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
-        d["LATTICE"] = int(plan.directions == "lattice")
+        d.update(sequence_defines(plan))
         if plan.peel:
             d["PEEL"] = 1
         if plan.adaptive:

@@ -16,7 +16,13 @@ each implements and how samples, steps and radius map onto it.
 
 from __future__ import annotations
 
-from .base import AO_IO_BINDINGS, FRAME_BINDING, FRAME_COUNTS_BINDING, ComputePass
+from .base import (
+    AO_IO_BINDINGS,
+    FRAME_BINDING,
+    FRAME_COUNTS_BINDING,
+    ComputePass,
+    sequence_defines,
+)
 from .occlusion import FALLOFF_CODES
 
 #: Mean bias (method minus ground truth) on a 90-degree V-groove seen along its
@@ -63,7 +69,7 @@ class SsaoPass(ScreenSpacePass):
     uses_steps = False
 
     def defines(self, plan):
-        return {"LATTICE": int(plan.directions == "lattice")}  # lib_sequence.wgsl
+        return sequence_defines(plan)
 
 
 class HbaoPass(ScreenSpacePass):

@@ -16,6 +16,7 @@ from .base import (
     MESH_BINDINGS,
     Binding,
     ComputePass,
+    sequence_defines,
 )
 from .occlusion import FALLOFF_CODES
 
@@ -47,7 +48,7 @@ class RtaoPass(ComputePass):
         return {"FALLOFF": FALLOFF_CODES[plan.falloff]}
 
     def defines(self, plan):
-        return {"LATTICE": int(plan.directions == "lattice")}  # lib_sequence.wgsl
+        return sequence_defines(plan)
 
     def bvh_for(self, r):
         """The BVH of the renderer's scene (built once per geometry version)."""

@@ -359,12 +359,14 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     grid = bench.TINY
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
     # every configuration, and each again at the grid's other blur half-widths and
-    # estimates (each half-width with each estimate)
+    # estimates (each half-width with each estimate), and at its extra pairs
     runs = len(bench.configs(grid)) * len(grid.resolutions) * len(grid.scenes)
-    assert len(rows) == runs * (1 + len(grid.blur_radii)) * (1 + len(grid.blur_fits))
+    per = (1 + len(grid.blur_radii)) * (1 + len(grid.blur_fits)) + len(grid.blur_pairs)
+    assert len(rows) == runs * per
     blurs = {(r["blur_radius"], r["blur_fit"]) for r in rows}
     fits = ("linear", *grid.blur_fits)
-    assert blurs == {(str(k), f) for k in (4, *grid.blur_radii) for f in fits}, blurs
+    pairs = {(str(k), f) for k, f in grid.blur_pairs}
+    assert blurs == {(str(k), f) for k in (4, *grid.blur_radii) for f in fits} | pairs
     assert set(bench.CSV_FIELDS) <= set(rows[0])
     for r in rows:
         for k in ("ao_ms", "sum_pass_ms", "frame_ms", "mae", "rmse", "p95", "ssim"):
@@ -499,7 +501,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     readme = (out / "readme.md").read_text()
     assert readme.startswith("## What accuracy costs in time")
     assert "**In one sentence:** within" in readme
-    assert "x samples x steps x blur half-widths 2, 4 x" in readme  # the scene's 4 and TINY's 2
+    # the scene's 4 and TINY's 2 with each estimate, and TINY's parabola at 6
+    blurs = "x blurs (estimate at half-widths: linear at 2, 4; mean at 2, 4; quadratic at 6) x"
+    assert f"x samples x steps {blurs}" in readme
     for png in ("error_vs_time", "ao_time_vs_triangles", "error_vs_triangles"):
         assert f"docs/figures/bench_{png}.png" in readme
     for march, prefix in (("linear", "psrao/"), ("hierarchical", "psrao-h/")):
@@ -682,6 +686,7 @@ def test_blur_radii_flags_set_the_grid(tmp_path, monkeypatch):
     assert main(["bench", "--grid", "tiny", "--out", out]) == 0
     assert [g.blur_radii for g in seen] == [(8, 1), (), bench.TINY.blur_radii]
     assert [g.blur_fits for g in seen] == [bench.TINY.blur_fits, (), bench.TINY.blur_fits]
+    assert [g.blur_pairs for g in seen] == [bench.TINY.blur_pairs, (), bench.TINY.blur_pairs]
 
 
 def test_reference_noise_is_measured_from_a_second_set_of_directions():

@@ -48,7 +48,7 @@ DIRECTIONS = ("auto", "r2", "lattice")
 LATTICE_MIN_SAMPLES = 4
 #: the methods whose AO reads a hemisphere direction sequence (lib_sequence.wgsl)
 SEQUENCE_METHODS = ("psrao", "ssao", "rtao")
-BLUR_FITS = ("mean", "linear")
+BLUR_FITS = ("mean", "linear", "quadratic")
 
 #: what --steps 0 (auto) means: march steps of the linear march and the peers ...
 DEFAULT_STEPS = 16
@@ -251,10 +251,12 @@ class Settings:
         choices=BLUR_FITS,
         stage="blur",
         shader=True,
-        help="blur: the taps' weighted mean, or their weighted least-squares line at the "
-        "pixel (linear): where the taps lie on one side of it (a crease, a silhouette, the "
-        "image edge) the mean is biased by the AO's slope, the line is not, at the price of "
-        'more noise there (docs/frame.md, "The blur")',
+        help="blur: the taps' weighted mean, or the value at the pixel of their weighted "
+        "least-squares line (linear) or parabola (quadratic): where the taps lie on one "
+        "side of it (a crease, a silhouette, the image edge) the mean is biased by the AO's "
+        "slope, the line is not; where the AO bends (the occlusion radius's knee, a contact "
+        "shadow) a wide mean or line darkens, the parabola does not; each costs more noise "
+        'than the one before it (docs/frame.md, "The blur")',
     )
     blur_depth_sigma: float = setting(
         0.05,

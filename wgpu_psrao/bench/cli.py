@@ -49,7 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-blur-sweep",
         action="store_true",
-        help="only each scene's own blur half-width and estimate",
+        help="only each scene's own blur half-width and estimate (no other half-widths, "
+        "estimates or extra pairs such as the full grid's parabola at 8, 12 and 16)",
     )
     parser.add_argument(
         "--budget-ms", type=float, default=None, help="time budget of the table [default: median]"
@@ -128,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     if args.blur_radii is not None:
         grid = replace(grid, blur_radii=_radii(args.blur_radii, "--blur-radii"))
     if args.no_blur_sweep:
-        grid = replace(grid, blur_radii=(), blur_fits=())
+        grid = replace(grid, blur_radii=(), blur_fits=(), blur_pairs=())
     if args.no_triangle_sweep:
         grid = replace(grid, triangle_counts=())
     if args.no_density_sweep:

@@ -61,6 +61,11 @@ class Grid:
     # and the blur's other estimates (settings.BLUR_FITS) each is blurred with again,
     # at each of those half-widths and its own
     blur_fits: tuple[str, ...] = ()
+    # and these (half-width, estimate) pairs besides: the parabola (--blur-fit quadratic)
+    # has no curvature bias, so its best half-widths are wider than the mean's and the
+    # line's (docs/frame.md, "The blur"); not a product with the others, whose
+    # every pair would double the blurred runs
+    blur_pairs: tuple[tuple[int, str], ...] = ()
     sweep_samples: int = 16
     sweep_steps: int = 16
     sweep_cap: int = HIERARCHICAL_CAP  # the hierarchical march's cap in the triangle sweep
@@ -104,6 +109,7 @@ FULL = Grid(
     triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),
     blur_radii=(1, 2, 8),
     blur_fits=("mean",),
+    blur_pairs=tuple((k, "quadratic") for k in (4, 8, 12, 16)),
     frames=ROUND_FRAMES,
     rounds=ROUNDS,
 )
@@ -125,6 +131,7 @@ QUICK = Grid(
     adaptive_caps=(64,),
     blur_radii=(2,),
     blur_fits=("mean",),
+    blur_pairs=((8, "quadratic"),),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
     density_size=(80, 60),
@@ -152,6 +159,7 @@ TINY = Grid(
     adaptive_caps=(8,),
     blur_radii=(2,),
     blur_fits=("mean",),
+    blur_pairs=((6, "quadratic"),),
     sweep_samples=4,
     sweep_steps=4,
     sweep_cap=8,

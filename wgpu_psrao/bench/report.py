@@ -757,10 +757,7 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         "a BVH ray tracer on the GPU (RTAO)" if m == RAY_TRACER else PEER_NAMES[m] for m in present
     ]
     peer_list = _join(names) if names else "no peer"
-    radii = sorted({int(r["blur_radius"]) for r in report.rows if r.get("blur_radius", "") != ""})
-    blurs = f" x blur half-widths {', '.join(map(str, radii))}" if len(radii) > 1 else ""
-    fits = sorted({r["blur_fit"] for r in report.rows if r.get("blur_fit", "") != ""})
-    blurs += f" x blur estimates ({', '.join(fits)})" if len(fits) > 1 else ""
+    blurs = _blur_sweep(report.rows)
     text = [
         "## What accuracy costs in time",
         "",
@@ -839,6 +836,18 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         ]
     text += ["", "The full table, for every method, is in [docs/bench.md](docs/bench.md).", ""]
     return "\n".join(text)
+
+
+def _blur_sweep(rows: list[dict]) -> str:
+    """The blurs the grid measured, for the readme: each estimate with its half-widths."""
+    by_fit: dict[str, set[int]] = {}
+    for r in rows:
+        if r.get("blur_radius", "") != "":
+            by_fit.setdefault(r["blur_fit"], set()).add(int(r["blur_radius"]))
+    if sum(len(v) for v in by_fit.values()) < 2:
+        return ""
+    each = [f"{f} at {', '.join(map(str, sorted(v)))}" for f, v in sorted(by_fit.items())]
+    return f" x blurs (estimate at half-widths: {'; '.join(each)})"
 
 
 def _n(k: int, noun: str) -> str:

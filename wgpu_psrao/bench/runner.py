@@ -242,12 +242,13 @@ def blur_again(renderer, settings, radius: int, ref, ref_mask, frames: int, fit:
 
 def blur_variants(settings, grid: Grid) -> list[tuple[int, str]]:
     """The (half-width, estimate) pairs a blurred configuration is blurred with again:
-    its own and the grid's half-widths x its own and the grid's estimates, but its own
-    pair (measure's run)."""
+    its own and the grid's half-widths x its own and the grid's estimates, then the
+    grid's extra pairs, each once, but its own pair (measure's run)."""
     radii = dict.fromkeys((settings.blur_radius, *grid.blur_radii))
     fits = dict.fromkeys((settings.blur_fit, *grid.blur_fits))
+    pairs = dict.fromkeys([*((k, f) for k in radii for f in fits), *grid.blur_pairs])
     own = (settings.blur_radius, settings.blur_fit)
-    return [(k, f) for k in radii for f in fits if (k, f) != own]
+    return [p for p in pairs if p != own]
 
 
 def with_blur(row: dict, blur: dict) -> dict:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..settings import BLUR_FITS
 from .base import FRAME_BINDING, Binding, ComputePass
 
 
@@ -25,4 +26,5 @@ class BlurPass(ComputePass):
         ]
 
     def constants(self, plan):
-        return {"AXIS": self.axis, "FIT": int(plan.blur_fit == "linear")}
+        # FIT: the estimate's index in settings.BLUR_FITS (mean 0, linear 1, quadratic 2)
+        return {"AXIS": self.axis, "FIT": BLUR_FITS.index(plan.blur_fit)}

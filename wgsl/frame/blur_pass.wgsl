@@ -9,6 +9,13 @@
 // where the taps lie on one side (a crease, a silhouette, the image edge) the
 // mean is biased by the AO's slope (thin, 192x144, 16 directions: +0.03 too
 // open along the floor-wall crease), the line is not.
+// FIT = 2 (--blur-fit quadratic): the value at the pixel of their weighted
+// least-squares parabola (second-order local regression, the same paper; a
+// bilateral Savitzky-Golay filter). The line keeps the AO's curvature: where
+// AO bends (the knee at the occlusion radius, a contact shadow's valley) the
+// mean and the line are darker than the AO by about curvature x variance of
+// the taps, so a wide line darkens (thin, 8 directions, b8: bias -0.0019, most
+// of its MAE). The parabola has no such term and can be blurred wider.
 //! include "lib_frame.wgsl"
 //! include "lib_camera.wgsl"
 
@@ -18,6 +25,27 @@ override FIT: u32 = 0u;
 @group(0) @binding(21) var in_normal: texture_2d<f32>;
 @group(0) @binding(31) var in_ao: texture_2d<f32>;
 @group(0) @binding(32) var out_ao: texture_storage_2d<r32float, write>;
+
+// The weighted least-squares parabola c0 + c1 x + c2 x^2 through the taps, at x = 0:
+// c0 of G c = t with G = [[1, m1, m2], [m1, m2, m3], [m2, m3, m4]] (the taps'
+// normalised moments m, t = (mean, mxa)), by Cramer's rule. Where the taps' offsets
+// do not determine a parabola (two offsets, or one: det(G) = 0; a standardised
+// det(G) / var^3 is 2 for Gaussian weights, 0.5 for three equal taps) it falls back
+// to the line, and where they do not determine that either, to the mean.
+fn quadratic_at_pixel(mean: f32, m: vec4f, t: vec2f) -> f32 {
+    let var_x = m.y - m.x * m.x;
+    if (var_x <= 0.0 || var_x * f32(ps_frame.blur_radius * ps_frame.blur_radius) <= 1e-3) {
+        return mean;
+    }
+    let c22 = m.y * m.w - m.z * m.z;
+    let det = c22 - m.x * (m.x * m.w - m.y * m.z) + m.y * (m.x * m.z - m.y * m.y);
+    if (det <= 0.1 * var_x * var_x * var_x) {
+        let slope = (t.x - m.x * mean) / var_x;
+        return clamp(mean - slope * m.x, 0.0, 1.0);
+    }
+    let num = mean * c22 - m.x * (t.x * m.w - m.z * t.y) + m.y * (t.x * m.z - m.y * t.y);
+    return clamp(num / det, 0.0, 1.0);
+}
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -41,6 +69,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     var sum_k = 0.0;  // FIT: the weighted moments of the tap offset k
     var sum_kk = 0.0;
     var sum_ka = 0.0;
+    // FIT = 2: the moments of x = k / radius (O(1) at every radius, so that the
+    // 3x3 system below keeps f32's precision): powers 1..4, and x a, x^2 a
+    let inv_r = 1.0 / f32(max(radius, 1));
+    var mx = vec4f(0.0);
+    var mxa = vec2f(0.0);
     for (var k = -radius; k <= radius; k++) {
         let at = texel + step * k;
         if (!ps_in_bounds(at, size)) {
@@ -60,16 +93,25 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let a = textureLoad(in_ao, at, 0).x;
         sum += wgt * a;
         weight += wgt;
-        if (FIT != 0u) {
+        if (FIT == 1u) {
             let x = f32(k);
             sum_k += wgt * x;
             sum_kk += wgt * x * x;
             sum_ka += wgt * x * a;
         }
+        if (FIT == 2u) {
+            let x = f32(k) * inv_r;
+            let x2 = x * x;
+            mx += wgt * vec4f(x, x2, x2 * x, x2 * x2);
+            mxa += wgt * a * vec2f(x, x2);
+        }
     }
     // The centre tap always has weight 1 (dz = 0, n . n = 1), so weight > 0.
     var out = select(centre, sum / weight, weight > 0.0);
-    if (FIT != 0u && weight > 0.0) {
+    if (FIT == 2u && weight > 0.0) {
+        out = quadratic_at_pixel(out, mx / weight, mxa / weight);
+    }
+    if (FIT == 1u && weight > 0.0) {
         // the line a = mean + slope (k - mean_k) at k = 0; no slope where the taps
         // barely spread (a lone centre: variance 0)
         let mean_k = sum_k / weight;

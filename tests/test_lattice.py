@@ -153,7 +153,7 @@ SMALL = dict(width=64, height=48, samples=8, storage="float", blur=False, guard_
 
 @pytest.mark.gpu
 @requires_gpu
-def test_auto_directions_keep_r2_for_the_linear_march_only(tmp_path, capsys):
+def test_auto_directions_keep_r2_for_the_thesis_march_only(tmp_path, capsys):
     import json
 
     from wgpu_psrao import Renderer, load_scene
@@ -164,6 +164,9 @@ def test_auto_directions_keep_r2_for_the_linear_march_only(tmp_path, capsys):
     assert Settings(march="hierarchical").effective_directions == "lattice"
     assert Settings(method="rtao").effective_directions == "lattice"
     assert Settings(directions="r2", march="hierarchical").effective_directions == "r2"
+    # the layered linear march is not the thesis' march
+    assert Settings(layers=2).effective_directions == "lattice"
+    assert Settings(layers=3, samples=2).effective_directions == "r2"
     # below four directions auto keeps R2 (two lattice points pair badly); asked for,
     # the lattice is the lattice
     assert Settings(march="hierarchical", samples=2).effective_directions == "r2"
@@ -184,6 +187,9 @@ def test_auto_directions_keep_r2_for_the_linear_march_only(tmp_path, capsys):
     hier = ao(march="hierarchical")
     assert np.array_equal(hier, ao(march="hierarchical", directions="lattice"))
     assert not np.array_equal(hier, ao(march="hierarchical", directions="r2"))
+    back = ao(layers=2)
+    assert np.array_equal(back, ao(layers=2, directions="lattice"))
+    assert not np.array_equal(back, ao(layers=2, directions="r2"))
     # the slice methods read no direction set
     assert np.array_equal(ao(method="gtao"), ao(method="gtao", directions="r2"))
 

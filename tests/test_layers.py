@@ -117,7 +117,10 @@ def test_open_meshes_have_no_back_layer_and_keep_their_ao(march):
     import test_march
 
     scene = test_march.bowl(3)  # an open hemisphere: no solid anywhere
+    # one direction set for both layer counts (auto gives the thesis' one-layer linear
+    # march R2, the layered one the lattice)
     s = Settings(width=64, height=48, samples=8, radius=1.5, storage="packed", march=march)
+    s = s.replace(directions="lattice")
     r = Renderer(scene, s)
     r.render(settings=s, outputs=("ao",))
     one = r.ao()
@@ -300,6 +303,7 @@ def test_compute_back_pass_of_open_meshes_is_empty():
 
     scene = test_march.bowl(3)  # no solid anywhere
     s = Settings(width=64, height=48, samples=8, radius=1.5, storage="packed")
+    s = s.replace(directions="lattice")  # the same set at both layer counts
     r = Renderer(scene, s)
     r.render(settings=s, outputs=("ao",))
     one = r.ao()

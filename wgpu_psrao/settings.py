@@ -329,12 +329,14 @@ class Settings:
     @property
     def effective_directions(self) -> str:
         """The direction set a render uses: ``directions``, or for auto the lattice but
-        for psrao's linear march (the thesis' R2 sequence) and below
-        LATTICE_MIN_SAMPLES directions."""
+        for the thesis' march (psrao, linear, one layer: its R2 sequence, bit for bit)
+        and below LATTICE_MIN_SAMPLES directions. The layered linear march is not the
+        thesis': the lattice is more accurate there too (docs/march.md, "The direction
+        set")."""
         if self.directions != "auto":
             return self.directions
-        linear = self.method == "psrao" and self.march == "linear"
-        return "r2" if linear or self.samples < LATTICE_MIN_SAMPLES else "lattice"
+        thesis = self.method == "psrao" and self.march == "linear" and self.layers == 1
+        return "r2" if thesis or self.samples < LATTICE_MIN_SAMPLES else "lattice"
 
     def as_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)

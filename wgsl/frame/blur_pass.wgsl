@@ -11,11 +11,12 @@
 // open along the floor-wall crease), the line is not.
 // FIT = 2 (--blur-fit quadratic): the value at the pixel of their weighted
 // least-squares parabola (second-order local regression, the same paper; a
-// bilateral Savitzky-Golay filter). The line keeps the AO's curvature: where
-// AO bends (the knee at the occlusion radius, a contact shadow's valley) the
-// mean and the line are darker than the AO by about curvature x variance of
-// the taps, so a wide line darkens (thin, 8 directions, b8: bias -0.0019, most
-// of its MAE). The parabola has no such term and can be blurred wider.
+// bilateral Savitzky-Golay filter). The line takes off the slope's bias, not
+// the curvature's: where AO bends down (the knee at the occlusion radius, a
+// contact shadow's valley) the mean and the line are darker than the AO by
+// about half its curvature x the taps' variance, so a wide line darkens (thin,
+// 8 directions, b8: bias -0.0019, most of its MAE). The parabola has no such
+// term and can be blurred wider.
 //! include "lib_frame.wgsl"
 //! include "lib_camera.wgsl"
 
@@ -29,9 +30,10 @@ override FIT: u32 = 0u;
 // The weighted least-squares parabola c0 + c1 x + c2 x^2 through the taps, at x = 0:
 // c0 of G c = t with G = [[1, m1, m2], [m1, m2, m3], [m2, m3, m4]] (the taps'
 // normalised moments m, t = (mean, mxa)), by Cramer's rule. Where the taps' offsets
-// do not determine a parabola (two offsets, or one: det(G) = 0; a standardised
-// det(G) / var^3 is 2 for Gaussian weights, 0.5 for three equal taps) it falls back
-// to the line, and where they do not determine that either, to the mean.
+// do not determine a parabola it falls back to the line, and where they do not
+// determine that either, to the mean. The test is on det(G) / var^3, which reads
+// the weights' shape, not their width (Gaussian weights: 2, three equal taps 0.5,
+// two taps 0): det(G) alone would reject narrow windows that are well shaped.
 fn quadratic_at_pixel(mean: f32, m: vec4f, t: vec2f) -> f32 {
     let var_x = m.y - m.x * m.x;
     if (var_x <= 0.0 || var_x * f32(ps_frame.blur_radius * ps_frame.blur_radius) <= 1e-3) {

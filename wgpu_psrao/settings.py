@@ -231,8 +231,8 @@ class Settings:
         "directions (psrao, ssao, rtao): r2 (the R2 sequence, rotated per pixel) or lattice "
         "(a rank-1 lattice of --samples points, shifted per pixel within one cell: as "
         "unbiased, better stratified, and neighbouring pixels march similar directions "
-        "together); auto: lattice from 4 samples on, but r2 for psrao's linear march (the "
-        "thesis' frame, kept bit for bit)",
+        "together); auto: lattice from 4 samples on, but r2 for the thesis' march (psrao, "
+        "linear, one layer: kept bit for bit)",
     )
     accumulate: int = setting(
         1,

@@ -50,7 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--no-blur-sweep",
         action="store_true",
         help="only each scene's own blur half-width and estimate (no other half-widths, "
-        "estimates or extra pairs such as the full grid's parabola at 8, 12 and 16)",
+        "estimates or extra pairs such as the full grid's parabola at 4, 8, 12 and 16)",
     )
     parser.add_argument(
         "--budget-ms", type=float, default=None, help="time budget of the table [default: median]"

@@ -36,7 +36,8 @@ override FIT: u32 = 0u;
 // two taps 0): det(G) alone would reject narrow windows that are well shaped.
 fn quadratic_at_pixel(mean: f32, m: vec4f, t: vec2f) -> f32 {
     let var_x = m.y - m.x * m.x;
-    if (var_x <= 0.0 || var_x * f32(ps_frame.blur_radius * ps_frame.blur_radius) <= 1e-3) {
+    // no spread (var_x * radius^2 is the line's variance in pixels, as for FIT = 1)
+    if (var_x * f32(ps_frame.blur_radius * ps_frame.blur_radius) <= 1e-3) {
         return mean;
     }
     let c22 = m.y * m.w - m.z * m.z;

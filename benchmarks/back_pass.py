@@ -1,14 +1,16 @@
-"""Benchmark: the raster against the compute back pass, per scene, in turn.
+"""Benchmark: the raster, the compute and the fused back pass, per scene, in turn.
 
     python benchmarks/back_pass.py [--size 192x144] [--scenes default,thin,open,bunny]
                                    [--rounds 4] [--frames 5] [--storage packed]
 
 psrao with two layers (linear march, 4 x 16) on each bench scene: the passes'
-times with `--back-pass raster` and `--back-pass compute`, measured in turn
-(each round renders both), medians of the rounds' medians of frames with
-[min .. max] over the rounds; the compute pass writes the back planes itself, so
-compare its `back` with the raster's `back` + `back_surface`. Where docs/march.md's
-figures for the compute back pass come from. Not a test: nothing is asserted.
+times with `--back-pass raster`, `compute` and `fused`, measured in turn (each
+round renders all three), medians of the rounds' medians of frames with
+[min .. max] over the rounds; the compute and fused passes write the back planes
+themselves, so compare their `back` with the raster's `back` + `back_surface`,
+and the fused pass's `triangle` too (its fragment stage keeps the candidates).
+Where docs/march.md's figures for the back passes come from. Not a test:
+nothing is asserted.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ def main() -> None:
     print("| scene | triangles | back pass | " + " | ".join(PASSES) + " | sum of passes |")
     print("|---|---:|---|" + "---:|" * (len(PASSES) + 1))
     changes = dict(method="psrao", storage=args.storage, layers=2, samples=4, steps=16)
-    print_in_turn(args, changes, "back_pass", ("raster", "compute"), PASSES)
+    print_in_turn(args, changes, "back_pass", ("raster", "compute", "fused"), PASSES)
 
 
 if __name__ == "__main__":

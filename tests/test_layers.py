@@ -11,6 +11,7 @@ from robust_common import gpu
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
 from wgpu_psrao.camera import Camera
+from wgpu_psrao.gpu import get_context
 from wgpu_psrao.reference_cli import reference_for_renderer
 from wgpu_psrao.scene import Mesh, Scene
 from wgpu_psrao.settings import Settings
@@ -130,7 +131,7 @@ def test_open_meshes_have_no_back_layer_and_keep_their_ao(march):
     assert np.all(r.read_texture("back_position")[..., 3] == 0.0)
 
 
-@pytest.mark.parametrize("back_pass", ["raster", "compute"])
+@pytest.mark.parametrize("back_pass", ["raster", "compute", "fused"])
 def test_back_layer_lies_behind_the_front_on_the_same_solid(back_pass):
     scene = load_scene()
     s = scene.render_settings().replace(
@@ -193,8 +194,14 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
     s = scene.render_settings().replace(width=40, height=30, samples=2, storage="packed")
     r = Renderer(scene, s)
     layer = {"back_tri_packed", "back_position", "back_normal"}
-    # 7,696 triangles on 1,850 render pixels: the auto back pass is the compute one
+    # 7,696 triangles on 1,850 render pixels: with 64-bit atomics the auto back pass
+    # is the fused one, which lists no big triangles (the raster walked them)
     f = r.render(settings=s.replace(layers=2), outputs=("ao",))
+    assert f.plan.back_pass == ("fused" if r.ctx.has_atomic64 else "compute")
+    assert f.passes[:4] == ["triangle", "surface", "back", "ao"]
+    if r.ctx.has_atomic64:
+        assert layer | {"back_key"} <= set(r.res.items) and "back_big" not in r.res
+    f = r.render(settings=s.replace(layers=2, back_pass="compute"), outputs=("ao",))
     # the compute back pass writes the back planes itself: no back surface pass
     assert f.passes[:4] == ["triangle", "surface", "back", "ao"]
     words = {"back_key"} if r.ctx.has_atomic64 else {"back_depth_bits", "back_winner"}
@@ -216,17 +223,17 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
 
 
 # ------------------------------------------------------ the compute back pass
-def back_layers(scene, s):
-    """Per back pass (raster, compute): its stored textures by name, the triangle ids
-    (0: none) and the AO."""
+def back_layers(scene, s, passes=("raster", "compute")):
+    """Per back pass (raster, compute, fused): its stored textures by name, the
+    triangle ids (0: none) and the AO."""
     from wgpu_psrao.frame import BACK
     from wgpu_psrao.passes.triangle import TARGETS
 
     r = Renderer(scene, s)
     out = []
-    for bp in ("raster", "compute"):
+    for bp in passes:
         f = r.render(settings=s.replace(back_pass=bp), outputs=("ao",))
-        assert "back" in f.passes
+        assert "back" in f.passes and f.plan.back_pass == bp
         assert ("back_depth" in r.res) == (bp == "raster")  # compute: no depth attachment
         assert ("back_surface" in f.passes) == (bp == "raster")
         names = [BACK + n for n, _ in TARGETS[s.storage]] + ["back_position", "back_normal"]
@@ -242,17 +249,20 @@ def test_compute_back_pass_finds_the_raster_back_layer(storage, scene_name):
     # the same pixels covered, the same triangle at nearly every one (the others: a
     # pixel centre on an edge two candidates share), there word for word the same
     # storage and bit for bit the same plane (the compute pass's resolve writes it)
+    # and so does the fused pass, whose candidates the front pass's fragment stage kept
     scene = ball_on_floor() if scene_name == "ball" else load_scene()
     s = Settings(width=80, height=60, samples=4, storage=storage, layers=2)
-    (tex_r, id_r, ao_r), (tex_c, id_c, ao_c) = back_layers(scene, s)
+    passes = ("raster", "compute", "fused") if get_context().has_atomic64 else ("raster", "compute")
+    (tex_r, id_r, ao_r), *others = back_layers(scene, s, passes)
     covered = id_r > 0
     assert covered.sum() > 300
-    assert np.array_equal(covered, id_c > 0)
-    same = id_r == id_c
-    assert same[covered].mean() >= 0.99
-    for name in tex_r:
-        assert np.array_equal(tex_r[name][same], tex_c[name][same]), name
-    assert np.abs(ao_r - ao_c).mean() < 1e-3
+    for tex_c, id_c, ao_c in others:
+        assert np.array_equal(covered, id_c > 0)
+        same = id_r == id_c
+        assert same[covered].mean() >= 0.99
+        for name in tex_r:
+            assert np.array_equal(tex_r[name][same], tex_c[name][same]), name
+        assert np.abs(ao_r - ao_c).mean() < 1e-3
 
 
 def test_compute_back_pass_clips_at_the_near_plane():
@@ -313,7 +323,7 @@ def test_compute_back_pass_of_open_meshes_is_empty():
     assert np.all(r.read_texture("back_position")[..., 3] == 0.0)
 
 
-def test_auto_back_pass_is_compute_from_a_triangle_density():
+def test_auto_back_pass_follows_the_triangle_density():
     from wgpu_psrao.frame import back_pass_for
 
     s = Settings(width=100, height=50, guard_band=5)  # 110 x 60 render pixels
@@ -322,8 +332,12 @@ def test_auto_back_pass_is_compute_from_a_triangle_density():
     assert back_pass_for(s, 6599, guard=0) == "compute"  # an auto band resolved to 0
     assert back_pass_for(s, 1, atomic64=True) == "compute"  # one phase: always
     assert back_pass_for(s, 0, atomic64=True) == "compute"
+    assert back_pass_for(s, 6599, atomic64=True) == "compute"
+    assert back_pass_for(s, 6600, atomic64=True) == "fused"  # from one per pixel
     assert back_pass_for(s.replace(back_pass="compute"), 1) == "compute"
     assert back_pass_for(s.replace(back_pass="raster"), 10**6) == "raster"
+    assert back_pass_for(s.replace(back_pass="fused"), 1, atomic64=True) == "fused"
+    assert back_pass_for(s.replace(back_pass="fused"), 10**6) == "compute"  # 64-bit words
     # the renderer resolves it with the scene's triangle count and its device: here
     # one without 64-bit atomics, where the density decides
     from wgpu_psrao.gpu import create_context
@@ -403,7 +417,7 @@ def ball_render(
 
 
 @pytest.mark.parametrize("march", ["linear", "hierarchical"])
-@pytest.mark.parametrize("back_pass", ["raster", "compute"])
+@pytest.mark.parametrize("back_pass", ["raster", "compute", "fused"])
 def test_two_layers_keep_the_scale_and_far_offset_invariances(back_pass, march):
     # the robustness suite's invariances (test_robust_e2e.py) with a solid's back layer:
     # a power-of-two scale changes no float operation's result, so nothing moves; far
@@ -421,3 +435,113 @@ def test_two_layers_keep_the_scale_and_far_offset_invariances(back_pass, march):
         assert ((ids > 0) == (ids2 > 0)).mean() > 0.99, shift
         diff, allowed = ao_difference(a, b, mm)
         assert diff <= allowed, (shift, diff, allowed)
+
+
+# ------------------------------------------------------ the fused back pass
+def needs_atomic64():
+    if not get_context().has_atomic64:
+        pytest.skip("this adapter has no 64-bit atomics: --back-pass fused runs as compute")
+
+
+def fused_layers(scene, s, passes=("compute", "fused")):
+    """Per back pass: (front ids, back ids, back positions) of ``scene``."""
+    out = []
+    for bp in passes:
+        r = Renderer(scene, s.replace(back_pass=bp))
+        f = r.render(outputs=("ao", "surface"))
+        assert f.plan.back_pass == bp
+        ids = (r.read_texture(n).astype(np.int64) for n in ("tri_id", "back_tri_id"))
+        out.append((*ids, r.read_texture("back_position").astype(np.float64)))
+    return out
+
+
+def test_fused_front_pass_stores_the_front_layer_of_the_plain_one():
+    # the fragment stage's atomics change what it does, not what it writes
+    needs_atomic64()
+    s = Settings(width=80, height=60, samples=2, storage="triangle-id", layers=2)
+    (front_c, back_c, _), (front_f, back_f, _) = fused_layers(load_scene(), s)
+    assert np.array_equal(front_c, front_f)
+    assert (back_f > 0).sum() > 300 and np.array_equal(back_c > 0, back_f > 0)
+
+
+def overlapping_boxes() -> Scene:
+    """Two closed boxes, the second pushed halfway into the first, over a floor."""
+    a = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    b = trimesh.creation.box(extents=(0.6, 0.6, 1.6))
+    floor = trimesh.Trimesh(
+        [[-3, 0, -3], [3, 0, -3], [3, 0, 3], [-3, 0, 3]], [[0, 2, 1], [0, 3, 2]]
+    )
+    meshes = [
+        Mesh("floor", np.asarray(floor.vertices, float), np.asarray(floor.faces, np.uint32)),
+        Mesh("a", np.add(a.vertices, (0.0, 0.5, 0.0)), np.asarray(a.faces, np.uint32)),
+        Mesh("b", np.add(b.vertices, (0.3, 0.5, 0.6)), np.asarray(b.faces, np.uint32)),
+    ]
+    cam = Camera((1.8, 1.6, 2.8), (0.0, 0.4, 0.0), (0.0, 1.0, 0.0), 45.0).validate()
+    return Scene(cam, meshes, source="<overlapping boxes>")
+
+
+def test_fused_back_layer_of_intersecting_meshes_is_the_nearer_exit():
+    # where another closed mesh's back face comes before the front mesh's exit, the
+    # fused pass keeps it: a thinner solid, inside the front mesh, never a thicker one
+    needs_atomic64()
+    scene = overlapping_boxes()
+    s = Settings(width=96, height=72, samples=2, storage="triangle-id", layers=2, guard_band=0)
+    (front, back_c, pos_c), (_, back_f, pos_f) = fused_layers(scene, s)
+    has = back_c > 0
+    assert has.sum() > 500 and np.array_equal(has, back_f > 0)
+    codes = triangle_solid_codes(scene.meshes) >> 1
+    differ = has & (back_c != back_f)
+    assert differ.sum() > 50  # the overlap
+    # the compute pass keeps the front mesh's exit, the fused one the other box's
+    assert np.all(codes[back_c[differ] - 1] == codes[front[differ] - 1])
+    assert np.all(codes[back_f[differ] - 1] != codes[front[differ] - 1])
+    dist_c = np.linalg.norm(pos_c[..., :3], axis=-1)
+    dist_f = np.linalg.norm(pos_f[..., :3], axis=-1)
+    assert np.all(dist_f[differ] < dist_c[differ])  # nearer: a sub-interval
+    assert np.array_equal(dist_f[has & ~differ], dist_c[has & ~differ])
+
+
+def test_fused_back_layer_is_empty_where_the_eye_is_inside_a_solid():
+    # inside a closed room the front layer is the room's back faces: the nearest back
+    # face at those pixels is the front triangle itself, so no interval; a ball in the
+    # room keeps its own
+    needs_atomic64()
+    room = trimesh.creation.box(extents=(6.0, 4.0, 6.0))
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    meshes = [
+        Mesh("room", np.add(room.vertices, (0.0, 2.0, 0.0)), np.asarray(room.faces, np.uint32)),
+        Mesh("ball", np.add(ball.vertices, (0.0, 0.5, 0.0)), np.asarray(ball.faces, np.uint32)),
+    ]
+    cam = Camera((0.0, 1.5, 2.5), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0), 60.0).validate()
+    scene = Scene(cam, meshes, source="<ball in a room>")
+    s = Settings(width=80, height=60, samples=2, storage="triangle-id", layers=2, guard_band=0)
+    (_, back_c, _), (front, back_f, _) = fused_layers(scene, s)
+    room_px = (front > 0) & (front <= len(room.faces))
+    assert room_px.sum() > 0.5 * front.size
+    # (the compute pass once kept the front triangle itself at half of them: its own
+    # interpolated depth of it rounded below the raster's)
+    assert np.all(back_f[room_px] == 0) and np.all(back_c[room_px] == 0)
+    ball_px = front > len(room.faces)
+    assert ball_px.sum() > 200 and np.all(back_f[ball_px] > len(room.faces))
+
+
+def test_fused_back_pass_runs_with_the_front_pass_that_kept_it():
+    # layers 1 -> 2 re-runs the front pass (it now keeps the candidates); 3 -> 2 re-runs
+    # it too, since the peel pass reused the per-pixel word: the layer is a fresh one's
+    needs_atomic64()
+    scene = ball_on_floor()
+    s = Settings(width=64, height=48, samples=2, storage="packed", back_pass="fused")
+    fresh = Renderer(scene, s.replace(layers=2))
+    fresh.render(outputs=("ao",))
+    want = fresh.read_texture("back_tri_packed")
+    assert (want[..., 3] > 0).sum() > 200
+    r = Renderer(scene, s)
+    r.render(outputs=("ao",))
+    f = r.render(settings=s.replace(layers=2), outputs=("ao",))
+    assert "triangle" in f.passes
+    assert np.array_equal(r.read_texture("back_tri_packed"), want)
+    f = r.render(settings=s.replace(layers=3), outputs=("ao",))
+    assert "peel" in f.passes
+    f = r.render(settings=s.replace(layers=2), outputs=("ao",))
+    assert f.passes[:1] == ["triangle"] and "back" in f.passes
+    assert np.array_equal(r.read_texture("back_tri_packed"), want)

@@ -34,7 +34,7 @@ def test_peel_layer_only_adds_exact_hits(march):
     assert (ao3 < ao2 - 1e-3).sum() >= 50
 
 
-@pytest.mark.parametrize("back_pass", ["raster", "compute"])
+@pytest.mark.parametrize("back_pass", ["raster", "compute", "fused"])
 def test_peel_layer_lies_behind_the_solid_and_covers_the_pixel(back_pass):
     # per pixel with a peel triangle: not the front or the back one, its plane behind
     # the solid's far end along the pixel's centre ray, and the ray inside it

@@ -29,7 +29,7 @@ def stored_frame(r: Renderer, s: Settings) -> dict[str, np.ndarray]:
 
 
 @pytest.mark.parametrize("storage", ["packed", "float"])
-@pytest.mark.parametrize("back_pass", ["raster", "compute"])
+@pytest.mark.parametrize("back_pass", ["raster", "compute", "fused"])
 def test_resolve_stores_what_the_fragment_stage_stores(storage, back_pass):
     # word for word the same storage, planes and AO, front and back layer, whichever
     # back pass (the compute one always resolves; the raster one follows the setting)

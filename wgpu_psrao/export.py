@@ -193,7 +193,7 @@ def metadata(renderer, frame, settings) -> dict:
 
 
 def back_pass(renderer) -> str | None:
-    """The back pass the last frame ran ("raster" or "compute"; settings.back_pass
+    """The back pass the last frame ran ("raster", "compute" or "fused"; settings.back_pass
     "auto" resolved), None when it held no back layer."""
     plan = getattr(renderer, "last_plan", None)
     return plan.back_pass if plan is not None and plan.back else None

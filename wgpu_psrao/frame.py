@@ -82,7 +82,7 @@ class FramePlan:
     adaptive: bool = False  # psrao: directions after the first only in tiles that need them
     layers: int = 1  # psrao's scene layers (2: the back layer)
     guard: int = 0  # guard band: extra texels on every side of the first passes
-    back_pass: str = "raster"  # how the back layer is found: "raster" or "compute"
+    back_pass: str = "raster"  # how the back layer is found: "raster", "compute" or "fused"
     store_pass: str = "fragment"  # which pass writes the triangle storage (settings)
     atomic64: bool = False  # the device has 64-bit atomicMax (GpuContext.has_atomic64)
 
@@ -123,6 +123,12 @@ class FramePlan:
         return self.ao and self.method == "psrao" and self.layers >= 2
 
     @property
+    def fused_back(self) -> bool:
+        """The front pass keeps the back layer's candidates (--back-pass fused): its
+        fragment stage writes the back pass's per-pixel atomics, which resolves them."""
+        return self.back and self.back_pass == "fused"
+
+    @property
     def peel(self) -> bool:
         """The frame holds the peel layer: psrao with three layers."""
         return self.ao and self.method == "psrao" and self.layers == 3
@@ -141,7 +147,7 @@ class FramePlan:
         names = ["triangle", "surface"]
         if self.back:
             # the compute back pass writes the back planes itself (its resolve)
-            names += ["back"] if self.back_pass == "compute" else ["back", "back_surface"]
+            names += ["back"] if self.back_pass != "raster" else ["back", "back_surface"]
         if self.peel:
             names.append("peel")
         if self.hiz:
@@ -159,10 +165,11 @@ class FramePlan:
     def buffers(self) -> list[str]:
         """The FRAME_BUFFERS this plan's passes use: the compute back pass's atomics
         (one 64-bit word per pixel, or two 32-bit ones) and its big-triangle list."""
-        if not ((self.back and self.back_pass == "compute") or self.peel):
+        if not ((self.back and self.back_pass != "raster") or self.peel):
             return []
         words = ["back_key"] if self.atomic64 else ["back_depth_bits", "back_winner"]
-        return [*words, "back_big"]
+        # the fused back pass lists no big triangles (the raster walks them), the peel does
+        return [*words, *(["back_big"] if self.peel or not self.fused_back else [])]
 
     def textures(self) -> list[str]:
         from .passes.triangle import TARGETS, targets
@@ -205,7 +212,7 @@ def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
     # what the surface passes resolve from the raster's ids (--store-pass resolve)
     resolved = tuple(n for n, _ in TARGETS[plan.storage]) if plan.resolve else ()
     if name == "back":
-        if plan.back_pass == "compute":  # it resolves the storage and the planes itself
+        if plan.back_pass != "raster":  # it resolves the storage and the planes itself
             return (*(BACK + n for n, _ in TARGETS[plan.storage]), *BACK_PLANES)
         return ("back_depth", *(BACK + n for n, _ in TARGETS[plan.raster_storage]))
     return {
@@ -307,9 +314,11 @@ def make_plan(
 
 # the auto back pass: compute from this many triangles per render pixel, with the
 # device's 64-bit atomics (one phase: on every bench scene at least as fast as the
-# raster back pass and its surface pass) and without them (two phases); measured
-# with benchmarks/back_pass.py (docs/march.md, "The back layer in compute")
+# raster back pass and its surface pass) and without them (two phases); with them,
+# fused from FUSED_BACK_FROM; measured with benchmarks/back_pass.py (docs/march.md,
+# "The back layer in compute", "The back layer kept by the front pass")
 COMPUTE_BACK_FROM = {True: 0.0, False: 1.0}
+FUSED_BACK_FROM = 1.0
 
 
 def back_pass_for(
@@ -322,9 +331,19 @@ def back_pass_for(
     back planes itself (192x144, 64-bit atomics, raster back + back surface ->
     compute: the bunny 17.1 -> 7.1 ms, the default scene 6.9 -> 4.1, `open` 3.3 ->
     3.0, `thin` 3.8 -> 3.8; with two phases the bunny took 9.1 ms and the default
-    scene 4.1 before the planes moved in, so they keep a threshold)."""
+    scene 4.1 before the planes moved in, so they keep a threshold). From
+    FUSED_BACK_FROM triangles per pixel (64-bit atomics) the fused pass: the front
+    pass's fragment stage keeps the candidates (a little more per fragment) and
+    the back pass only resolves them, so no triangle is walked twice (the bunny's
+    triangle + back 46.6 -> 38.7 ms; the default scene's 13.2 -> 13.3, `thin`'s
+    7.7 -> 8.0, `open`'s 6.5 -> 7.7: below one triangle per pixel the compute
+    pass's walk costs little)."""
+    if settings.back_pass == "fused" and not atomic64:
+        return "compute"  # the front pass's fragment stage keeps one 64-bit word per pixel
     if settings.back_pass != "auto":
         return settings.back_pass
     g = max(settings.guard_band, 0) if guard is None else guard
     pixels = (settings.width + 2 * g) * (settings.height + 2 * g)
+    if atomic64 and triangles >= FUSED_BACK_FROM * pixels:
+        return "fused"
     return "compute" if triangles >= COMPUTE_BACK_FROM[atomic64] * pixels else "raster"

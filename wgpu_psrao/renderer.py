@@ -51,6 +51,7 @@ from .passes import (
     BackTrianglePass,
     BlurPass,
     CompositePass,
+    FusedBackPass,
     HizPass,
     Pass,
     PeelPass,
@@ -147,6 +148,7 @@ class Renderer:
         self.back_passes: dict[str, Pass] = {
             "raster": self.passes["back"],
             "compute": BackComputePass(),
+            "fused": FusedBackPass(),
         }
         self._modules: dict[tuple, object] = {}
         self._layouts: dict[tuple, object] = {}
@@ -158,6 +160,9 @@ class Renderer:
         self._uniform_bytes = b""
         self.last_timestamps_ms: dict[str, float] = {}
         self._geometry_version = 0
+        # arrays computed from the scene for the passes' storage buffers, by buffer:
+        # (geometry version, array), shared by every pass that binds the buffer
+        self.scene_arrays: dict[str, tuple] = {}
         self._uploaded_eye: tuple | None = None
         self.res.buffer(
             "frame", FRAME_PARAMS.dtype.itemsize, _usage("UNIFORM", "STORAGE", "COPY_DST")
@@ -519,6 +524,10 @@ class Renderer:
             self.device.queue.write_buffer(self.res.get("frame"), 0, params)
             self._uniform_bytes = params
         to_run = [name for name in plan.pass_names() if self._signatures.get(name) != sigs[name]]
+        if plan.fused_back and "back" in to_run and "triangle" not in to_run:
+            # the fused back pass resolves what the front pass's fragment stage kept,
+            # in a word the peel pass reuses: they run together
+            to_run.insert(0, "triangle")
         timings, wall, method, mode, queue_ms = self._run(plan, to_run, submit)
         for name in to_run:
             self._signatures[name] = sigs[name]
@@ -572,6 +581,7 @@ class Renderer:
                 bits,
                 plan.primitive_index,
                 plan.resolve,
+                plan.fused_back,  # its fragment stage keeps the back layer's candidates
             )
         if name == "composite":
             return (upstream, s.stage_key(stage), plan, self.scene.light_dir)

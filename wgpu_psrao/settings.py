@@ -35,7 +35,7 @@ VIEWS = (
 )
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
-BACK_PASSES = ("auto", "raster", "compute")
+BACK_PASSES = ("auto", "raster", "compute", "fused")
 STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
 DIRECTIONS = ("auto", "r2", "lattice")
@@ -169,9 +169,13 @@ class Settings:
         help="--layers 2: how the back layer is found: raster (a second draw of the scene: "
         "it pays every triangle's setup, on the bunny as much as the first draw), compute "
         "(one invocation per triangle tests the pixel centres it covers, atomics keep the "
-        "nearest: a triangle that covers none costs little, a large one costs per pixel) "
-        "or auto: compute where the device has 64-bit atomics, else from one triangle per "
-        "render pixel; "
+        "nearest: a triangle that covers none costs little, a large one costs per pixel), "
+        "fused (the front pass's fragment stage keeps the nearest back face per pixel "
+        "in a 64-bit atomic, the back pass only resolves it: no triangle walked twice; "
+        "where meshes intersect it keeps the nearer exit, a thinner solid; needs 64-bit "
+        "atomics, else compute) or auto: fused from one triangle per render pixel with "
+        "64-bit atomics, else compute, and without them compute from one triangle per "
+        "render pixel, else raster; "
         "the same layer but for ties at pixel centres on shared edges (docs/march.md)",
     )
     # resolve: on lavapipe at 192x144 the default scene's triangle + surface passes

@@ -65,6 +65,8 @@ def layout_entry(b: Binding, visibility: int) -> dict:
             "buffer": {"type": "read-only-storage"},
         }
     if b.kind == "storage_rw":
+        # WebGPU forbids writable storage in the vertex stage
+        visibility &= ~wgpu.ShaderStage.VERTEX
         return {"binding": b.index, "visibility": visibility, "buffer": {"type": "storage"}}
     if b.kind == "tex_depth":
         return {"binding": b.index, "visibility": visibility, "texture": {"sample_type": "depth"}}

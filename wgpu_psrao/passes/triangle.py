@@ -18,6 +18,11 @@ TARGETS = {
 # the G-buffer target of smooth shading: interpolated corner normals (normals.py)
 SHADING_TARGET = ("shading_normal", "rgba16float")
 CORNER_NORMALS_BINDING = Binding(4, "corner_normals", "storage_ro")
+# per triangle its closed mesh (solids.py): the back layer's passes, and the front
+# pass that keeps the back layer's candidates (--back-pass fused) in the back
+# passes' per-pixel 64-bit word (depth, winner)
+SOLID_BINDING = Binding(5, "tri_solid", "storage_ro")
+BACK_KEY_BUFFER = Binding(40, "back_key", "storage_rw")
 
 
 def targets(storage: str, smooth: bool = False) -> list[tuple[str, str]]:
@@ -31,14 +36,12 @@ class TrianglePass(Pass):
     stage = "triangle"
     depth = "depth"  # the depth attachment
 
-    def __init__(self) -> None:
-        self._scene_data: dict[str, tuple] = {}  # buffer -> (geometry version, array)
-
     def targets(self, plan) -> list[tuple[str, str]]:
         return targets(plan.raster_storage, plan.smooth)
 
     def bindings(self, plan):
-        return [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
+        out = [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
+        return out + ([SOLID_BINDING, BACK_KEY_BUFFER] if plan.fused_back else [])
 
     def defines(self, plan):
         # what the fragment stage writes: with --store-pass resolve the ids alone
@@ -47,17 +50,21 @@ class TrianglePass(Pass):
             "PRIMITIVE_INDEX": int(plan.primitive_index),
             f"STORAGE_{mode}": 1,
             "SMOOTH": int(plan.smooth),
+            "BACK_KEY": int(plan.fused_back),
+            "FACING": int(plan.fused_back),
         }
 
     def scene_buffer(self, r, name: str, compute) -> None:
         """Storage buffer ``name`` holding ``compute(scene)`` (a numpy array): computed
-        once per scene geometry, uploaded again after a resize released it."""
+        once per scene geometry (for every pass that binds it: one pass of a frame
+        must not release what another has encoded), uploaded again after a resize
+        released it."""
         import wgpu
 
         version = r._geometry_version
-        cached = self._scene_data.get(name)
+        cached = r.scene_arrays.get(name)
         if cached is None or cached[0] != version:
-            cached = self._scene_data[name] = (version, compute(r.scene))
+            cached = r.scene_arrays[name] = (version, compute(r.scene))
             r.res.release(name)
         if name not in r.res:
             data = cached[1]
@@ -65,7 +72,11 @@ class TrianglePass(Pass):
             r.res.buffer(name, data.nbytes, usage, data=data.tobytes())
 
     def prepare(self, r, plan) -> None:
-        """The corner normals buffer (only for smooth shading)."""
+        """The corner normals buffer (only for smooth shading); with the fused back
+        pass the solid codes and the per-pixel word it keeps the candidates in."""
+        if plan.fused_back:
+            solid_codes(self, r)
+            back_atomics(r, plan, (BACK_KEY_BUFFER,))
         if not plan.smooth:
             return
         from ..normals import octahedral_encode, scene_corner_normals
@@ -118,6 +129,8 @@ class TrianglePass(Pass):
             }
             for name, _ in self.targets(plan)
         ]
+        if plan.fused_back and self.name == "triangle":
+            encoder.clear_buffer(r.res.get(BACK_KEY_BUFFER.resource))
         kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
         rp = encoder.begin_render_pass(
             label=f"psrao:{self.name}",
@@ -138,7 +151,6 @@ class TrianglePass(Pass):
 
 
 # what the back layer's pass binds besides the front pass's (wgsl/frame/triangle_pass.wgsl)
-SOLID_BINDING = Binding(5, "tri_solid", "storage_ro")
 FRONT_DEPTH_BINDING = Binding(6, "depth", "tex_depth")
 
 
@@ -150,7 +162,6 @@ class BackTrianglePass(TrianglePass):
     depth = "back_depth"
 
     def __init__(self) -> None:
-        super().__init__()
         self._cull: str | None = "none"  # of the scene prepared last (back_cull_mode)
 
     def cull_mode(self) -> str | None:
@@ -176,21 +187,21 @@ class BackTrianglePass(TrianglePass):
             **super().defines(plan),
             "SMOOTH": 0,
             "BACK": 1,
+            "BACK_KEY": 0,
+            "FACING": 1,
             "STORAGE": plan.storage.replace("-", "_"),  # how it reads the front's ids
         }
 
     def prepare(self, r, plan) -> None:
         """Per triangle, which closed mesh it belongs to, and so which faces the raster
         can cull (solids.py)."""
-        from ..solids import back_cull_mode, triangle_solid_codes
+        from ..solids import back_cull_mode
 
-        self.scene_buffer(r, "tri_solid", lambda scene: triangle_solid_codes(scene.meshes))
-        self._cull = back_cull_mode(self._scene_data["tri_solid"][1])
+        self._cull = back_cull_mode(solid_codes(self, r))
 
 
 # the compute back pass's per-pixel atomics (wgsl/psrao/back_layer_pass.wgsl): one
 # 64-bit word (depth, winner) where the device has 64-bit atomics, else two phases
-BACK_KEY_BUFFER = Binding(40, "back_key", "storage_rw")
 BACK_DEPTH_BUFFER = Binding(40, "back_depth_bits", "storage_rw")
 BACK_WINNER_BUFFER = Binding(41, "back_winner", "storage_rw")
 BACK_BIG_LIST = Binding(42, "back_big", "storage_rw")
@@ -262,11 +273,8 @@ class BackComputePass(BackTrianglePass):
         import wgpu
 
         super().prepare(r, plan)
-        w, h = plan.render_size
+        back_atomics(r, plan, self.atomics(plan))
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-        for b in self.atomics(plan):
-            if b.resource not in r.res:
-                r.res.buffer(b.resource, 8 * w * h // len(self.atomics(plan)), usage)
         # the big triangles' count and room for every triangle: never full
         size = 4 * (r.triangle_count + 1)
         if BACK_BIG_LIST.resource not in r.res or r.res.get(BACK_BIG_LIST.resource).size < size:
@@ -318,6 +326,37 @@ class BackComputePass(BackTrianglePass):
         cp.end()
 
 
+class FusedBackPass(BackComputePass):
+    """The back layer kept by the front pass (``--back-pass fused``): its fragment stage
+    has written the nearest back face of any closed mesh per pixel centre into the
+    per-pixel word (wgsl/frame/triangle_pass.wgsl, BACK_KEY); this pass only resolves
+    it, where it bounds a solid with the front layer (back_layer_pass.wgsl, FUSED).
+    It walks no triangle: the raster has, in the pass it runs anyway."""
+
+    def entry_points(self, plan) -> tuple[str, ...]:
+        return ("resolve_main",)
+
+    def bindings(self, plan):
+        return [b for b in super().bindings(plan) if b != BACK_BIG_LIST]
+
+    def defines(self, plan):
+        return {**super().defines(plan), "FUSED": 1}
+
+    def prepare(self, r, plan) -> None:
+        solid_codes(self, r)
+        self._cull = "none"
+
+    def encode(self, r, plan, encoder, timestamp_writes):
+        pipelines = r.pipeline(self, plan)
+        kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
+        cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
+        cp.set_bind_group(0, r.bind_group(self, plan, pipelines[0]))
+        cp.set_pipeline(pipelines[0])
+        w, h = plan.render_size
+        cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
+        cp.end()
+
+
 class PeelPass(BackComputePass):
     """The peel layer (``--layers 3``): per pixel the nearest triangle of any mesh (of a
     closed one its front faces) behind the pixel's solid (behind the back plane, else
@@ -342,3 +381,24 @@ class PeelPass(BackComputePass):
 
     def defines(self, plan):
         return {**super().defines(plan), "PEEL": 1}
+
+
+def solid_codes(p: TrianglePass, r):
+    """The scene's per-triangle solid codes (solids.py), as array and storage buffer."""
+    from ..solids import triangle_solid_codes
+
+    p.scene_buffer(r, SOLID_BINDING.resource, lambda scene: triangle_solid_codes(scene.meshes))
+    return r.scene_arrays[SOLID_BINDING.resource][1]
+
+
+def back_atomics(r, plan, words) -> None:
+    """The back passes' per-pixel atomics ``words`` on the render grid: 8 bytes per
+    pixel in all (one 64-bit word, or two 32-bit ones); the renderer releases them on
+    a resize and when a plan holds no pass that uses them (FramePlan.buffers)."""
+    import wgpu
+
+    w, h = plan.render_size
+    usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+    for b in words:
+        if b.resource not in r.res:
+            r.res.buffer(b.resource, 8 * w * h // len(words), usage)

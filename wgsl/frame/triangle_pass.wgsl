@@ -8,6 +8,14 @@
 // per pixel, the nearest back face strictly behind the front layer's depth that
 // belongs to the same closed mesh as the front layer's triangle (solids.py):
 // with the front surface it bounds the solid along the pixel's ray.
+// With BACK_KEY (--back-pass fused, 64-bit atomics) the front pass itself keeps
+// the back layer's candidates: every back face of a closed mesh (in its mesh's
+// winding) that covers a pixel centre takes part in a per-pixel atomic maximum
+// of (depth bits, complement of the triangle index), whatever the depth test
+// later decides; the compute back pass's resolve keeps it where it lies strictly
+// behind a closed mesh's front face (wgsl/psrao/back_layer_pass.wgsl, FUSED).
+// The fragment stage then has a side effect, so the depth test runs after it;
+// what the pass writes to its targets is the same.
 //! include "lib_frame.wgsl"
 //! include "lib_mesh.wgsl"
 //! include "lib_pack.wgsl"
@@ -20,6 +28,12 @@ enable primitive_index;
 // Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
 @group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
 @group(0) @binding(6) var ps_front_depth: texture_depth_2d;
+//!endif
+//!if BACK_KEY
+// Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
+@group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
+// Per render-grid pixel, cleared before the pass (the compute back pass's word).
+@group(0) @binding(40) var<storage, read_write> ps_back_key: array<atomic<u64>>;
 //!endif
 
 //!if SMOOTH
@@ -79,7 +93,7 @@ struct FsIn {
 //!if SMOOTH
     @location(1) normal: vec3f,
 //!endif
-//!if BACK
+//!if FACING
     @builtin(position) frag: vec4f,
     @builtin(front_facing) front_facing: bool,
 //!endif
@@ -101,6 +115,22 @@ fn back_candidate(f: FsIn) -> bool {
     let flipped = (code & 1u) == 1u;
     return code != 0u && (code >> 1u) == (ps_tri_solid[front - 1u] >> 1u)
         && f.front_facing == flipped;
+}
+//!endif
+
+//!if BACK_KEY
+// A back face of a closed mesh (in its own winding) is a candidate of the back
+// layer at this pixel centre; the nearest (reverse-Z: the largest depth) wins,
+// at equal depth the lowest index, as in the compute back pass.
+fn keep_back_candidate(f: FsIn) {
+    let t = triangle_index(f);
+    let code = ps_tri_solid[t];
+    if (code == 0u || f.front_facing != ((code & 1u) == 1u)) {
+        return;
+    }
+    let texel = vec2u(f.frag.xy);
+    let i = texel.y * ps_frame.size.x + texel.x;
+    atomicMax(&ps_back_key[i], (u64(bitcast<u32>(f.frag.z)) << 32u) | u64(~t));
 }
 //!endif
 
@@ -130,6 +160,9 @@ struct PackedOut {
 
 @fragment
 fn fs_main(f: FsIn) -> PackedOut {
+//!if BACK_KEY
+    keep_back_candidate(f);
+//!endif
 //!if BACK
     if (!back_candidate(f)) {
         discard;
@@ -158,6 +191,9 @@ struct FloatOut {
 
 @fragment
 fn fs_main(f: FsIn) -> FloatOut {
+//!if BACK_KEY
+    keep_back_candidate(f);
+//!endif
 //!if BACK
     if (!back_candidate(f)) {
         discard;
@@ -186,6 +222,9 @@ struct IdOut {
 
 @fragment
 fn fs_main(f: FsIn) -> IdOut {
+//!if BACK_KEY
+    keep_back_candidate(f);
+//!endif
 //!if BACK
     if (!back_candidate(f)) {
         discard;

@@ -39,9 +39,14 @@ class TrianglePass(Pass):
     def targets(self, plan) -> list[tuple[str, str]]:
         return targets(plan.raster_storage, plan.smooth)
 
+    def keeps_back_candidates(self, plan) -> bool:
+        """Whether this raster pass's fragment stage keeps the back layer's candidates
+        (the front pass with --back-pass fused)."""
+        return plan.fused_back
+
     def bindings(self, plan):
         out = [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
-        return out + ([SOLID_BINDING, BACK_KEY_BUFFER] if plan.fused_back else [])
+        return out + ([SOLID_BINDING, BACK_KEY_BUFFER] if self.keeps_back_candidates(plan) else [])
 
     def defines(self, plan):
         # what the fragment stage writes: with --store-pass resolve the ids alone
@@ -50,8 +55,8 @@ class TrianglePass(Pass):
             "PRIMITIVE_INDEX": int(plan.primitive_index),
             f"STORAGE_{mode}": 1,
             "SMOOTH": int(plan.smooth),
-            "BACK_KEY": int(plan.fused_back),
-            "FACING": int(plan.fused_back),
+            "BACK_KEY": int(self.keeps_back_candidates(plan)),
+            "FACING": int(self.keeps_back_candidates(plan)),
         }
 
     def scene_buffer(self, r, name: str, compute) -> None:
@@ -74,7 +79,7 @@ class TrianglePass(Pass):
     def prepare(self, r, plan) -> None:
         """The corner normals buffer (only for smooth shading); with the fused back
         pass the solid codes and the per-pixel word it keeps the candidates in."""
-        if plan.fused_back:
+        if self.keeps_back_candidates(plan):
             solid_codes(self, r)
             back_atomics(r, plan, (BACK_KEY_BUFFER,))
         if not plan.smooth:
@@ -129,7 +134,7 @@ class TrianglePass(Pass):
             }
             for name, _ in self.targets(plan)
         ]
-        if plan.fused_back and self.name == "triangle":
+        if self.keeps_back_candidates(plan):
             encoder.clear_buffer(r.res.get(BACK_KEY_BUFFER.resource))
         kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
         rp = encoder.begin_render_pass(
@@ -167,6 +172,9 @@ class BackTrianglePass(TrianglePass):
     def cull_mode(self) -> str | None:
         return self._cull
 
+    def keeps_back_candidates(self, plan) -> bool:
+        return False
+
     def pipeline_key(self, plan) -> tuple:
         return (*super().pipeline_key(plan), self._cull)
 
@@ -187,7 +195,6 @@ class BackTrianglePass(TrianglePass):
             **super().defines(plan),
             "SMOOTH": 0,
             "BACK": 1,
-            "BACK_KEY": 0,
             "FACING": 1,
             "STORAGE": plan.storage.replace("-", "_"),  # how it reads the front's ids
         }
@@ -343,8 +350,7 @@ class FusedBackPass(BackComputePass):
         return {**super().defines(plan), "FUSED": 1}
 
     def prepare(self, r, plan) -> None:
-        solid_codes(self, r)
-        self._cull = "none"
+        solid_codes(self, r)  # the front pass made the word it resolves
 
     def encode(self, r, plan, encoder, timestamp_writes):
         pipelines = r.pipeline(self, plan)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from common import in_turn_parser, print_in_turn
 
-PASSES = ("triangle", "back", "back_surface", "ao")
+PASSES = ("triangle", "surface", "back", "back_surface", "ao")
 
 
 def main() -> None:

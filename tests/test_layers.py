@@ -195,11 +195,10 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
     r = Renderer(scene, s)
     layer = {"back_tri_packed", "back_position", "back_normal"}
     # 7,696 triangles on 1,850 render pixels: with 64-bit atomics the auto back pass
-    # is the fused one, which lists no big triangles (the raster walked them)
+    # is the fused one: no back pass, no big-triangle list (the raster walked them)
     f = r.render(settings=s.replace(layers=2), outputs=("ao",))
-    assert f.plan.back_pass == ("fused" if r.ctx.has_atomic64 else "compute")
-    assert f.passes[:4] == ["triangle", "surface", "back", "ao"]
     if r.ctx.has_atomic64:
+        assert f.plan.back_pass == "fused" and f.passes[:3] == ["triangle", "surface", "ao"]
         assert layer | {"back_key"} <= set(r.res.items) and "back_big" not in r.res
     f = r.render(settings=s.replace(layers=2, back_pass="compute"), outputs=("ao",))
     # the compute back pass writes the back planes itself: no back surface pass
@@ -233,7 +232,8 @@ def back_layers(scene, s, passes=("raster", "compute")):
     out = []
     for bp in passes:
         f = r.render(settings=s.replace(back_pass=bp), outputs=("ao",))
-        assert "back" in f.passes and f.plan.back_pass == bp
+        # the fused back layer is the triangle and surface passes' work: no back pass
+        assert ("back" in f.passes) == (bp != "fused") and f.plan.back_pass == bp
         assert ("back_depth" in r.res) == (bp == "raster")  # compute: no depth attachment
         assert ("back_surface" in f.passes) == (bp == "raster")
         names = [BACK + n for n, _ in TARGETS[s.storage]] + ["back_position", "back_normal"]
@@ -526,8 +526,8 @@ def test_fused_back_layer_is_empty_where_the_eye_is_inside_a_solid():
 
 
 def test_fused_back_pass_runs_with_the_front_pass_that_kept_it():
-    # layers 1 -> 2 re-runs the front pass (it now keeps the candidates); 3 -> 2 re-runs
-    # it too, since the peel pass reused the per-pixel word: the layer is a fresh one's
+    # layers 1 -> 2 re-runs the front pass (it now keeps the candidates); the layer
+    # survives a peel pass that reused the per-pixel word: it is a fresh frame's
     needs_atomic64()
     scene = ball_on_floor()
     s = Settings(width=64, height=48, samples=2, storage="packed", back_pass="fused")
@@ -543,5 +543,10 @@ def test_fused_back_pass_runs_with_the_front_pass_that_kept_it():
     f = r.render(settings=s.replace(layers=3), outputs=("ao",))
     assert "peel" in f.passes
     f = r.render(settings=s.replace(layers=2), outputs=("ao",))
-    assert f.passes[:1] == ["triangle"] and "back" in f.passes
+    assert np.array_equal(r.read_texture("back_tri_packed"), want)
+    # a re-run surface pass (here: its stage invalidated, as the bench does) brings the
+    # front pass along, since the peel pass reused the word
+    r.invalidate("surface")
+    f = r.render(settings=s.replace(layers=3), outputs=("ao",))
+    assert f.passes[:2] == ["triangle", "surface"]
     assert np.array_equal(r.read_texture("back_tri_packed"), want)

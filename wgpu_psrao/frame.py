@@ -125,7 +125,8 @@ class FramePlan:
     @property
     def fused_back(self) -> bool:
         """The front pass keeps the back layer's candidates (--back-pass fused): its
-        fragment stage writes the back pass's per-pixel atomics, which resolves them."""
+        fragment stage writes the back passes' per-pixel word, the surface pass
+        resolves it; the frame has no back pass."""
         return self.back and self.back_pass == "fused"
 
     @property
@@ -146,8 +147,11 @@ class FramePlan:
     def pass_names(self) -> list[str]:
         names = ["triangle", "surface"]
         if self.back:
-            # the compute back pass writes the back planes itself (its resolve)
-            names += ["back"] if self.back_pass != "raster" else ["back", "back_surface"]
+            # the compute back pass writes the back planes itself (its resolve); the
+            # fused one is the front pass's fragment stage and the surface pass
+            names += {"raster": ["back", "back_surface"], "compute": ["back"]}.get(
+                self.back_pass, []
+            )
         if self.peel:
             names.append("peel")
         if self.hiz:
@@ -216,7 +220,13 @@ def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
             return (*(BACK + n for n, _ in TARGETS[plan.storage]), *BACK_PLANES)
         return ("back_depth", *(BACK + n for n, _ in TARGETS[plan.raster_storage]))
     return {
-        "surface": ("position", "normal", *resolved),
+        "surface": (
+            "position",
+            "normal",
+            *resolved,
+            *(BACK + n for n, _ in TARGETS[plan.storage] if plan.fused_back),
+            *(BACK_PLANES if plan.fused_back else ()),
+        ),
         "back_surface": (*BACK_PLANES, *(BACK + n for n in resolved)),
         "peel": ("peel_tri_id",),
         "hiz": ("hiz", "hiz_patch"),
@@ -333,11 +343,11 @@ def back_pass_for(
     3.0, `thin` 3.8 -> 3.8; with two phases the bunny took 9.1 ms and the default
     scene 4.1 before the planes moved in, so they keep a threshold). From
     FUSED_BACK_FROM triangles per pixel (64-bit atomics) the fused pass: the front
-    pass's fragment stage keeps the candidates (a little more per fragment) and
-    the back pass only resolves them, so no triangle is walked twice (the bunny's
-    triangle + back 46.6 -> 38.7 ms; the default scene's 13.2 -> 13.3, `thin`'s
-    7.7 -> 8.0, `open`'s 6.5 -> 7.7: below one triangle per pixel the compute
-    pass's walk costs little)."""
+    pass's fragment stage keeps the candidates (every fragment shaded, the depth
+    test after it) and the surface pass resolves them, so no triangle is walked
+    twice (triangle + surface + back passes, compute -> fused: the bunny 57.2 ->
+    48.0 ms; the default scene 20.3 -> 20.9, `thin` 14.4 -> 13.7, `open` 12.4 ->
+    12.3: below one triangle per pixel the compute pass's walk costs little)."""
     if settings.back_pass == "fused" and not atomic64:
         return "compute"  # the front pass's fragment stage keeps one 64-bit word per pixel
     if settings.back_pass != "auto":

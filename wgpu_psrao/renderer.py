@@ -51,7 +51,6 @@ from .passes import (
     BackTrianglePass,
     BlurPass,
     CompositePass,
-    FusedBackPass,
     HizPass,
     Pass,
     PeelPass,
@@ -148,7 +147,6 @@ class Renderer:
         self.back_passes: dict[str, Pass] = {
             "raster": self.passes["back"],
             "compute": BackComputePass(),
-            "fused": FusedBackPass(),
         }
         self._modules: dict[tuple, object] = {}
         self._layouts: dict[tuple, object] = {}
@@ -524,9 +522,9 @@ class Renderer:
             self.device.queue.write_buffer(self.res.get("frame"), 0, params)
             self._uniform_bytes = params
         to_run = [name for name in plan.pass_names() if self._signatures.get(name) != sigs[name]]
-        if plan.fused_back and "back" in to_run and "triangle" not in to_run:
-            # the fused back pass resolves what the front pass's fragment stage kept,
-            # in a word the peel pass reuses: they run together
+        if plan.fused_back and "surface" in to_run and "triangle" not in to_run:
+            # with the fused back pass the surface pass resolves what the front pass's
+            # fragment stage kept, in a word the peel pass reuses: they run together
             to_run.insert(0, "triangle")
         timings, wall, method, mode, queue_ms = self._run(plan, to_run, submit)
         for name in to_run:

@@ -6,7 +6,6 @@
 | surface   | compute | frame, triangle storage (+ mesh)        | position, normal        |
 | back      | raster  | frame, mesh, solids, depth, front ids    | back_* storage, depth   |
 | back      | compute | the same (--back-pass compute)           | back_* storage, planes  |
-| back      | compute | the front pass's back_key (fused)        | back_* storage, planes  |
 | back_surf.| compute | frame, back_* storage (+ mesh)          | back_position, _normal  |
 | hiz       | compute | frame, position, normal                 | hiz (mips), hiz_patch   |
 | ao        | compute | frame, position, normal, triangle stor. | ao                      |
@@ -14,7 +13,8 @@
 | blur_x/y  | compute | frame, normal, ao (ao_mean) / ao_tmp    | ao_tmp / ao_blurred     |
 | composite | compute | frame, what its view reads              | color                   |
 
-With --back-pass fused the triangle pass's fragment stage also writes back_key.
+With --back-pass fused the triangle pass's fragment stage also writes back_key,
+and the surface pass resolves it into the back_* storage and planes (no back pass).
 The triangle pass also writes shading_normal (rgba16float) when the final picture
 is shaded smoothly (FramePlan.smooth), from the corner_normals buffer.
 
@@ -32,7 +32,7 @@ from .occlusion import AoPass
 from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass, VbaoPass
 from .rtao import RtaoPass
 from .surface import BackSurfacePass, SurfacePass
-from .triangle import BackComputePass, BackTrianglePass, FusedBackPass, PeelPass, TrianglePass
+from .triangle import BackComputePass, BackTrianglePass, PeelPass, TrianglePass
 
 # The AO pass of each method (settings.METHODS); every one reads the same first
 # passes (triangle, surface) and writes the "ao" texture.
@@ -56,7 +56,6 @@ __all__ = [
     "Binding",
     "BlurPass",
     "CompositePass",
-    "FusedBackPass",
     "HizPass",
     "Pass",
     "PeelPass",

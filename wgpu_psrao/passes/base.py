@@ -31,13 +31,14 @@ def storage_bindings(storage: str) -> list[Binding]:
     return [*MESH_BINDINGS, Binding(13, "tri_id", "tex_uint")]
 
 
-def store_bindings(storage: str, prefix: str = "") -> list[Binding]:
+def store_bindings(storage: str, prefix: str = "", first: int = 50) -> list[Binding]:
     """The storage mode's textures as a compute pass writes them (lib_store.wgsl; the id
-    apart), the back layer's with ``prefix``."""
+    apart), the back layer's with ``prefix``; from binding ``first`` (56: the back
+    layer's beside the front's, STORE_BACK)."""
     if storage == "packed":
-        return [Binding(50, prefix + "tri_packed", "store_rgba32uint")]
+        return [Binding(first, prefix + "tri_packed", "store_rgba32uint")]
     if storage == "float":
-        return [Binding(50 + k, f"{prefix}tri_v{k}", "store_rgba32float") for k in range(3)]
+        return [Binding(first + k, f"{prefix}tri_v{k}", "store_rgba32float") for k in range(3)]
     return []
 
 
@@ -163,3 +164,21 @@ class ComputePass(Pass):
         k = self.workgroup(plan)
         cp.dispatch_workgroups((w + k - 1) // k, (h + k - 1) // k, 1)
         cp.end()
+
+
+def scene_buffer(r, name: str, compute) -> None:
+    """Storage buffer ``name`` holding ``compute(scene)`` (a numpy array): computed
+    once per scene geometry (for every pass that binds it: one pass of a frame
+    must not release what another has encoded), uploaded again after a resize
+    released it."""
+    import wgpu
+
+    version = r._geometry_version
+    cached = r.scene_arrays.get(name)
+    if cached is None or cached[0] != version:
+        cached = r.scene_arrays[name] = (version, compute(r.scene))
+        r.res.release(name)
+    if name not in r.res:
+        data = cached[1]
+        usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+        r.res.buffer(name, data.nbytes, usage, data=data.tobytes())

@@ -37,6 +37,8 @@ class SurfacePass(ComputePass):
                 out.append(
                     Binding(b.index, b.resource if mesh else self.prefix + b.resource, b.kind)
                 )
+        if self.resolves_back(plan):
+            out += fused_back_bindings(plan.storage)
         out = list({b.index: b for b in out}.values())
         return [
             *out,
@@ -44,13 +46,45 @@ class SurfacePass(ComputePass):
             Binding(21, self.planes[1], "store_rgba32float"),
         ]
 
+    def resolves_back(self, plan) -> bool:
+        """Whether this pass also resolves the back layer the front pass kept (the front
+        surface pass with --back-pass fused)."""
+        return plan.fused_back
+
     def defines(self, plan):
         mode = plan.storage.upper().replace("-", "_")
         return {
             "STORAGE": plan.storage.replace("-", "_"),
             f"STORAGE_{mode}": 1,
             "RESOLVE": int(plan.resolve),
+            "FUSED_BACK": int(self.resolves_back(plan)),
+            "STORE_BACK": int(self.resolves_back(plan)),
         }
+
+    def prepare(self, r, plan) -> None:
+        """With the fused back pass: the solid codes (the triangle pass made the word)."""
+        if self.resolves_back(plan):
+            from .triangle import solid_codes
+
+            solid_codes(r)
+
+
+def fused_back_bindings(storage: str) -> list[Binding]:
+    """What the surface pass resolves the fused back pass's candidates with: the solid
+    codes, the front depth, the per-pixel word, and the back layer's storage, id
+    (but for packed storage) and plane (wgsl/frame/surface_pass.wgsl, FUSED_BACK)."""
+    from ..frame import BACK
+    from .triangle import BACK_KEY_BUFFER, FRONT_DEPTH_BINDING, SOLID_BINDING
+
+    out = [SOLID_BINDING, FRONT_DEPTH_BINDING, BACK_KEY_BUFFER]
+    out += store_bindings(storage, BACK, first=56)
+    if storage != "packed":
+        out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
+    out += [
+        Binding(54, "back_position", "store_rgba32float"),
+        Binding(55, "back_normal", "store_rgba32float"),
+    ]
+    return out
 
 
 class BackSurfacePass(SurfacePass):
@@ -61,3 +95,6 @@ class BackSurfacePass(SurfacePass):
     name = "back_surface"
     prefix = "back_"  # frame.BACK
     planes = ("back_position", "back_normal")
+
+    def resolves_back(self, plan) -> bool:
+        return False

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, MESH_BINDINGS, Binding, Pass
+from .base import FRAME_BINDING, MESH_BINDINGS, Binding, Pass, scene_buffer
 
 # colour targets of each storage mode: (resource, format)
 TARGETS = {
@@ -59,34 +59,17 @@ class TrianglePass(Pass):
             "FACING": int(self.keeps_back_candidates(plan)),
         }
 
-    def scene_buffer(self, r, name: str, compute) -> None:
-        """Storage buffer ``name`` holding ``compute(scene)`` (a numpy array): computed
-        once per scene geometry (for every pass that binds it: one pass of a frame
-        must not release what another has encoded), uploaded again after a resize
-        released it."""
-        import wgpu
-
-        version = r._geometry_version
-        cached = r.scene_arrays.get(name)
-        if cached is None or cached[0] != version:
-            cached = r.scene_arrays[name] = (version, compute(r.scene))
-            r.res.release(name)
-        if name not in r.res:
-            data = cached[1]
-            usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-            r.res.buffer(name, data.nbytes, usage, data=data.tobytes())
-
     def prepare(self, r, plan) -> None:
         """The corner normals buffer (only for smooth shading); with the fused back
         pass the solid codes and the per-pixel word it keeps the candidates in."""
         if self.keeps_back_candidates(plan):
-            solid_codes(self, r)
+            solid_codes(r)
             back_atomics(r, plan, (BACK_KEY_BUFFER,))
         if not plan.smooth:
             return
         from ..normals import octahedral_encode, scene_corner_normals
 
-        self.scene_buffer(
+        scene_buffer(
             r,
             "corner_normals",
             lambda scene: octahedral_encode(scene_corner_normals(scene)).reshape(-1),
@@ -204,7 +187,7 @@ class BackTrianglePass(TrianglePass):
         can cull (solids.py)."""
         from ..solids import back_cull_mode
 
-        self._cull = back_cull_mode(solid_codes(self, r))
+        self._cull = back_cull_mode(solid_codes(r))
 
 
 # the compute back pass's per-pixel atomics (wgsl/psrao/back_layer_pass.wgsl): one
@@ -333,36 +316,6 @@ class BackComputePass(BackTrianglePass):
         cp.end()
 
 
-class FusedBackPass(BackComputePass):
-    """The back layer kept by the front pass (``--back-pass fused``): its fragment stage
-    has written the nearest back face of any closed mesh per pixel centre into the
-    per-pixel word (wgsl/frame/triangle_pass.wgsl, BACK_KEY); this pass only resolves
-    it, where it bounds a solid with the front layer (back_layer_pass.wgsl, FUSED).
-    It walks no triangle: the raster has, in the pass it runs anyway."""
-
-    def entry_points(self, plan) -> tuple[str, ...]:
-        return ("resolve_main",)
-
-    def bindings(self, plan):
-        return [b for b in super().bindings(plan) if b != BACK_BIG_LIST]
-
-    def defines(self, plan):
-        return {**super().defines(plan), "FUSED": 1}
-
-    def prepare(self, r, plan) -> None:
-        solid_codes(self, r)  # the front pass made the word it resolves
-
-    def encode(self, r, plan, encoder, timestamp_writes):
-        pipelines = r.pipeline(self, plan)
-        kw = {"timestamp_writes": timestamp_writes} if timestamp_writes else {}
-        cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
-        cp.set_bind_group(0, r.bind_group(self, plan, pipelines[0]))
-        cp.set_pipeline(pipelines[0])
-        w, h = plan.render_size
-        cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
-        cp.end()
-
-
 class PeelPass(BackComputePass):
     """The peel layer (``--layers 3``): per pixel the nearest triangle of any mesh (of a
     closed one its front faces) behind the pixel's solid (behind the back plane, else
@@ -389,11 +342,11 @@ class PeelPass(BackComputePass):
         return {**super().defines(plan), "PEEL": 1}
 
 
-def solid_codes(p: TrianglePass, r):
+def solid_codes(r):
     """The scene's per-triangle solid codes (solids.py), as array and storage buffer."""
     from ..solids import triangle_solid_codes
 
-    p.scene_buffer(r, SOLID_BINDING.resource, lambda scene: triangle_solid_codes(scene.meshes))
+    scene_buffer(r, SOLID_BINDING.resource, lambda scene: triangle_solid_codes(scene.meshes))
     return r.scene_arrays[SOLID_BINDING.resource][1]
 
 

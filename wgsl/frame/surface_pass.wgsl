@@ -5,6 +5,15 @@
 // once and writes the storage mode's textures (lib_store.wgsl), instead of every
 // fragment the raster shades (overdraw, and on a CPU adapter the lanes of
 // partly covered quads) doing it. The textures are the same word for word.
+// With FUSED_BACK (--back-pass fused) it also resolves the back layer, whose
+// candidates the triangle pass's fragment stage kept (triangle_pass.wgsl,
+// BACK_KEY): the nearest back face of any closed mesh at the pixel centre,
+// kept where the front layer's triangle F is a closed mesh's front face and the
+// candidate B lies strictly behind it. The ray is then inside F's mesh from F
+// until its first exit, which is no nearer than B: [F, B] is solid. Where F is
+// itself a back face (the eye inside a mesh), B is F, at F's depth: no
+// interval; an open mesh has none. Written as the compute back pass writes it:
+// the storage, the id apart, and the plane.
 //! include "lib_surface.wgsl"
 //!if RESOLVE
 //! include "lib_store.wgsl"
@@ -16,6 +25,37 @@
 
 @group(0) @binding(20) var out_position: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(21) var out_normal: texture_storage_2d<rgba32float, write>;
+
+//!if FUSED_BACK
+//! include "lib_store.wgsl"
+// Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
+@group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
+@group(0) @binding(6) var ps_front_depth: texture_depth_2d;
+// Per render-grid pixel: the nearest candidate's depth bits and index complement.
+@group(0) @binding(40) var<storage, read_write> ps_back_key: array<atomic<u64>>;
+//!if !STORAGE_PACKED
+@group(0) @binding(53) var out_back_id: texture_storage_2d<r32uint, write>;
+//!endif
+@group(0) @binding(54) var out_back_position: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(55) var out_back_normal: texture_storage_2d<rgba32float, write>;
+
+fn resolve_back(texel: vec2i, pixel: vec2u, front_id: u32) {
+    let key = atomicLoad(&ps_back_key[pixel.y * ps_frame.size.x + pixel.x]);
+    let z = bitcast<f32>(u32(key >> 32u));
+    var tri = ps_empty_tri();
+    if (key != u64(0u) && front_id != 0u && ps_tri_solid[front_id - 1u] != 0u
+        && z < textureLoad(ps_front_depth, texel, 0)) {
+        tri = ps_mesh_triangle(~u32(key & u64(0xffffffffu)));
+    }
+    let stored = ps_store_back_triangle(texel, tri);
+//!if !STORAGE_PACKED
+    textureStore(out_back_id, texel, vec4u(tri.id));
+//!endif
+    let plane = ps_surface(stored, pixel);
+    textureStore(out_back_position, texel, plane.position);
+    textureStore(out_back_normal, texel, plane.normal);
+}
+//!endif
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -37,4 +77,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let s = ps_surface(stored, gid.xy);
     textureStore(out_position, texel, s.position);
     textureStore(out_normal, texel, s.normal);
+//!if FUSED_BACK
+    resolve_back(texel, gid.xy, stored.id);
+//!endif
 }

@@ -12,8 +12,8 @@
 // the back layer's candidates: every back face of a closed mesh (in its mesh's
 // winding) that covers a pixel centre takes part in a per-pixel atomic maximum
 // of (depth bits, complement of the triangle index), whatever the depth test
-// later decides; the compute back pass's resolve keeps it where it lies strictly
-// behind a closed mesh's front face (wgsl/psrao/back_layer_pass.wgsl, FUSED).
+// later decides; the surface pass keeps it where it lies strictly behind a
+// closed mesh's front face (surface_pass.wgsl, FUSED_BACK).
 // The fragment stage then has a side effect, so the depth test runs after it;
 // what the pass writes to its targets is the same.
 //! include "lib_frame.wgsl"

@@ -18,9 +18,6 @@
 // winner_main and winner_big the lowest index among the candidates at it.
 // Every result is an atomic maximum, so the order in which the invocations run
 // (and list) changes nothing: the layer is deterministic.
-// With FUSED (--back-pass fused) the front raster pass has kept the candidates
-// (triangle_pass.wgsl, BACK_KEY): resolve_main alone runs, and keeps a candidate
-// only where it bounds a solid with the front layer.
 // Why: on a CPU adapter a raster pass pays per triangle (vertex, setup, binning)
 // whether or not it covers a pixel centre; the bunny's 69,666 triangles cost the
 // second raster pass as much as the first. Here a triangle that covers no pixel
@@ -324,21 +321,7 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
     }
     let texel = vec2i(gid.xy);
 //!if ATOMIC64
-    let key = atomicLoad(&ps_back_key[gid.y * size.x + gid.x]);
-    var won = u32(key & u64(0xffffffffu));
-//!if FUSED
-    // The front pass kept the nearest back face of any closed mesh at this pixel
-    // centre (triangle_pass.wgsl, BACK_KEY). Where the front layer is a closed
-    // mesh's front face F, that back face B lies strictly behind it, and the ray
-    // is inside F's mesh from F until its first exit, which is no nearer than B:
-    // [F, B] is solid. Where the front layer is itself a back face (the eye inside
-    // a mesh), B is that face, at its depth: no interval; an open mesh has none.
-    let front = ps_load_id(texel);
-    let z = bitcast<f32>(u32(key >> 32u));
-    if (front == 0u || ps_tri_solid[front - 1u] == 0u || !(z < textureLoad(ps_front_depth, texel, 0))) {
-        won = 0u;
-    }
-//!endif
+    let won = u32(atomicLoad(&ps_back_key[gid.y * size.x + gid.x]) & u64(0xffffffffu));
 //!else
     let won = atomicLoad(&ps_back_winner[gid.y * size.x + gid.x]);
 //!endif

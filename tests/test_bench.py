@@ -530,7 +530,12 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     hidden = summary["checks"]["hidden"]
     assert [h["variant"] for h in hidden] == [v[0] for v in bench.runner.HIDDEN_VARIANTS]
     assert hidden[0]["guard_band"] == 0 and hidden[1]["guard_band"] > 0
-    assert hidden[0]["back_ms"] == 0 and hidden[2]["back_ms"] > 0
+    assert hidden[0]["back_ms"] == 0 and hidden[0]["back_pass"] is None
+    # the back layer's passes: a back pass, or (fused) the triangle and surface passes'
+    two = hidden[2]
+    assert two["back_pass"] in ("raster", "compute", "fused")
+    assert (two["back_ms"] > 0) == (two["back_pass"] != "fused") and two["surface_ms"] > 0
+    assert f"| two layers ({two['back_pass']} back pass) |" in table
     assert hidden[2]["gpu_memory_bytes"] > hidden[1]["gpu_memory_bytes"] > 0
     for h in hidden:  # the median of the rounds, inside their range
         lo, hi = h["ao_range_ms"]

@@ -547,6 +547,11 @@ def cost_check(rows: list[dict]) -> dict | None:
     }
 
 
+def back_pass_note(row: dict) -> str:
+    """The back pass a hidden-geometry variant ran, after its name (none: one layer)."""
+    return f" ({row['back_pass']} back pass)" if row.get("back_pass") else ""
+
+
 def hidden_markdown(rows: list[dict]) -> list[str]:
     """What the guard band and the layers behind the front cost, per scene (issue 11)."""
     if not rows:
@@ -555,7 +560,8 @@ def hidden_markdown(rows: list[dict]) -> list[str]:
         "## What the guard band and the layers behind the front cost",
         "",
         "psrao, linear march, packed32, per scene at the table's resolution; guard band "
-        "in texels per side. "
+        "in texels per side; with the fused back pass (auto from one triangle per render "
+        "pixel) the back layer's cost is in the triangle and surface passes. "
         + (
             f"The variants are measured in turn, {rows[0]['rounds']} times: each time "
             "is the median of the rounds' medians of frames, [min .. max] over the rounds."
@@ -563,9 +569,9 @@ def hidden_markdown(rows: list[dict]) -> list[str]:
             else "Each time is the median of the timed frames (one round)."
         ),
         "",
-        "| scene | variant | guard band | triangle ms | back, back_surface, peel ms | AO ms "
-        "| sum of passes ms | GPU memory MiB |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "| scene | variant | guard band | triangle ms | surface ms | back, back_surface, peel ms "
+        "| AO ms | sum of passes ms | GPU memory MiB |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
 
     def ms(r, key):
@@ -575,7 +581,9 @@ def hidden_markdown(rows: list[dict]) -> list[str]:
 
     for r in rows:
         lines.append(
-            f"| {r['scene']} | {r['variant']} | {r['guard_band']} | {ms(r, 'triangle_ms')} | "
+            f"| {r['scene']} | {r['variant']}{back_pass_note(r)} | {r['guard_band']} | "
+            f"{ms(r, 'triangle_ms')} | "
+            f"{ms(r, 'surface_ms') if 'surface_ms' in r else '-'} | "
             f"{ms(r, 'back_ms')} | {ms(r, 'ao_ms')} | {ms(r, 'sum_pass_ms')} | "
             f"{r['gpu_memory_bytes'] / 2**20:.2f} |"
         )

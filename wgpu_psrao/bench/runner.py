@@ -377,12 +377,18 @@ def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int
     for _ in range(HIDDEN_ROUNDS):
         for k, s in enumerate(settings):
             got = timed_fields(timed_frames(renderer, s, grid.frames, outputs=("ao",)))
-            for key in ("triangle_ms", "back_ms", "ao_ms", "sum_pass_ms"):
+            for key in ("triangle_ms", "surface_ms", "back_ms", "ao_ms", "sum_pass_ms"):
                 times[k].setdefault(key, []).append(got[key])
             memory[k] = renderer.res.total_bytes()
     out = []
     for k, (label, _, _) in enumerate(HIDDEN_VARIANTS):
-        row = {"scene": scene, "variant": label, "guard_band": renderer.guard_band(settings[k])}
+        plan = renderer.plan(settings[k], ("ao",))
+        row = {
+            "scene": scene,
+            "variant": label,
+            "guard_band": renderer.guard_band(settings[k]),
+            "back_pass": plan.back_pass if plan.back else None,  # "auto" resolved
+        }
         row |= medians_and_ranges(times[k])
         row["gpu_memory_bytes"] = memory[k]
         row["rounds"] = HIDDEN_ROUNDS

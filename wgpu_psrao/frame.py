@@ -149,9 +149,9 @@ class FramePlan:
         if self.back:
             # the compute back pass writes the back planes itself (its resolve); the
             # fused one is the front pass's fragment stage and the surface pass
-            names += {"raster": ["back", "back_surface"], "compute": ["back"]}.get(
-                self.back_pass, []
-            )
+            names += {"raster": ["back", "back_surface"], "compute": ["back"], "fused": []}[
+                self.back_pass
+            ]
         if self.peel:
             names.append("peel")
         if self.hiz:

@@ -6,9 +6,10 @@
 psrao with two layers (linear march, 4 x 16) on each bench scene: the passes'
 times with `--back-pass raster`, `compute` and `fused`, measured in turn (each
 round renders all three), medians of the rounds' medians of frames with
-[min .. max] over the rounds; the compute and fused passes write the back planes
-themselves, so compare their `back` with the raster's `back` + `back_surface`,
-and the fused pass's `triangle` too (its fragment stage keeps the candidates).
+[min .. max] over the rounds; the compute pass writes the back planes itself,
+so compare its `back` with the raster's `back` + `back_surface`; the fused one
+has no back pass: its cost is in `triangle` (the fragment stage keeps the
+candidates) and `surface` (which resolves them).
 Where docs/march.md's figures for the back passes come from. Not a test:
 nothing is asserted.
 """

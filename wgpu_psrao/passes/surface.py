@@ -71,20 +71,11 @@ class SurfacePass(ComputePass):
 
 def fused_back_bindings(storage: str) -> list[Binding]:
     """What the surface pass resolves the fused back pass's candidates with: the solid
-    codes, the front depth, the per-pixel word, and the back layer's storage, id
-    (but for packed storage) and plane (wgsl/frame/surface_pass.wgsl, FUSED_BACK)."""
-    from ..frame import BACK
-    from .triangle import BACK_KEY_BUFFER, FRONT_DEPTH_BINDING, SOLID_BINDING
+    codes, the front depth, the per-pixel word, and what it writes of the back layer
+    (wgsl/frame/surface_pass.wgsl, FUSED_BACK)."""
+    from .triangle import BACK_KEY_BUFFER, FRONT_DEPTH_BINDING, SOLID_BINDING, back_layer_writes
 
-    out = [SOLID_BINDING, FRONT_DEPTH_BINDING, BACK_KEY_BUFFER]
-    out += store_bindings(storage, BACK, first=56)
-    if storage != "packed":
-        out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
-    out += [
-        Binding(54, "back_position", "store_rgba32float"),
-        Binding(55, "back_normal", "store_rgba32float"),
-    ]
-    return out
+    return [SOLID_BINDING, FRONT_DEPTH_BINDING, BACK_KEY_BUFFER, *back_layer_writes(storage)]
 
 
 class BackSurfacePass(SurfacePass):

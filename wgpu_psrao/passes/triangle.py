@@ -234,18 +234,10 @@ class BackComputePass(BackTrianglePass):
         return out + storage_bindings(plan.storage)  # the front layer's triangle ids
 
     def bindings(self, plan):
-        from ..frame import BACK
-        from .base import store_bindings
 
-        out = [*self.front_reads(plan), *self.atomics(plan), BACK_BIG_LIST]
-        out += store_bindings(plan.storage, BACK)
-        if plan.storage != "packed":
-            out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
         # the back planes too: the frame needs no back surface pass after this one
-        out += [
-            Binding(54, "back_position", "store_rgba32float"),
-            Binding(55, "back_normal", "store_rgba32float"),
-        ]
+        out = [*self.front_reads(plan), *self.atomics(plan), BACK_BIG_LIST]
+        out += back_layer_writes(plan.storage)
         return list({b.index: b for b in out}.values())
 
     def defines(self, plan):
@@ -254,6 +246,7 @@ class BackComputePass(BackTrianglePass):
             f"STORAGE_{mode}": 1,
             "STORAGE": plan.storage.replace("-", "_"),
             "ATOMIC64": int(plan.atomic64),
+            "STORE_BACK": 1,  # its resolve writes the back layer (lib_store.wgsl)
         }
 
     def prepare(self, r, plan) -> None:
@@ -339,7 +332,7 @@ class PeelPass(BackComputePass):
         return list({b.index: b for b in out}.values())
 
     def defines(self, plan):
-        return {**super().defines(plan), "PEEL": 1}
+        return {**super().defines(plan), "PEEL": 1, "STORE_BACK": 0}
 
 
 def solid_codes(r):
@@ -361,3 +354,19 @@ def back_atomics(r, plan, words) -> None:
     for b in words:
         if b.resource not in r.res:
             r.res.buffer(b.resource, 8 * w * h // len(words), usage)
+
+
+def back_layer_writes(storage: str) -> list[Binding]:
+    """What a pass that resolves the back layer writes (lib_store.wgsl, STORE_BACK): its
+    storage, its id (but for packed storage) and its plane."""
+    from ..frame import BACK
+    from .base import store_bindings
+
+    out = store_bindings(storage, BACK, first=56)
+    if storage != "packed":
+        out.append(Binding(53, BACK + "tri_id", "store_r32uint"))
+    return [
+        *out,
+        Binding(54, "back_position", "store_rgba32float"),
+        Binding(55, "back_normal", "store_rgba32float"),
+    ]

@@ -33,11 +33,6 @@
 @group(0) @binding(6) var ps_front_depth: texture_depth_2d;
 // Per render-grid pixel: the nearest candidate's depth bits and index complement.
 @group(0) @binding(40) var<storage, read_write> ps_back_key: array<atomic<u64>>;
-//!if !STORAGE_PACKED
-@group(0) @binding(53) var out_back_id: texture_storage_2d<r32uint, write>;
-//!endif
-@group(0) @binding(54) var out_back_position: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(55) var out_back_normal: texture_storage_2d<rgba32float, write>;
 
 fn resolve_back(texel: vec2i, pixel: vec2u, front_id: u32) {
     let key = atomicLoad(&ps_back_key[pixel.y * ps_frame.size.x + pixel.x]);
@@ -47,13 +42,7 @@ fn resolve_back(texel: vec2i, pixel: vec2u, front_id: u32) {
         && z < textureLoad(ps_front_depth, texel, 0)) {
         tri = ps_mesh_triangle(~u32(key & u64(0xffffffffu)));
     }
-    let stored = ps_store_back_triangle(texel, tri);
-//!if !STORAGE_PACKED
-    textureStore(out_back_id, texel, vec4u(tri.id));
-//!endif
-    let plane = ps_surface(stored, pixel);
-    textureStore(out_back_position, texel, plane.position);
-    textureStore(out_back_normal, texel, plane.normal);
+    ps_store_back_layer(texel, pixel, tri);
 }
 //!endif
 

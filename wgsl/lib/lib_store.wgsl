@@ -3,8 +3,9 @@
 // compute back pass's resolve. Word for word what the triangle pass's fragment
 // stage writes with --store-pass fragment, and all zero where no triangle is, as
 // the raster's cleared targets. The id itself is the caller's: the raster wrote it.
-// With STORE_BACK also the back layer's storage, ps_store_back_triangle (the
-// surface pass that resolves the fused back pass's candidates, FUSED_BACK).
+// With STORE_BACK also the back layer: ps_store_back_layer writes its storage,
+// id and plane (the compute back pass's resolve, and the surface pass that
+// resolves the fused back pass's candidates, FUSED_BACK).
 //! include "lib_frame.wgsl"
 //! include "lib_pack.wgsl"
 //! include "lib_tri.wgsl"
@@ -24,6 +25,14 @@
 @group(0) @binding(57) var out_back_v1: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(58) var out_back_v2: texture_storage_2d<rgba32float, write>;
 //!endif
+//!endif
+//!if STORE_BACK
+//! include "lib_surface.wgsl"
+//!if !STORAGE_PACKED
+@group(0) @binding(53) var out_back_id: texture_storage_2d<r32uint, write>;
+//!endif
+@group(0) @binding(54) var out_back_position: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(55) var out_back_normal: texture_storage_2d<rgba32float, write>;
 //!endif
 
 // The packed storage's words of `tri`: zero for the empty triangle.
@@ -71,5 +80,18 @@ fn ps_store_back_triangle(texel: vec2i, tri: PsTri) -> PsTri {
 //!endif
     return tri;
 //!endif
+}
+
+// The back layer at `texel` (render-grid `pixel`): `tri` (a mesh triangle, or the
+// empty one) stored, its id where the storage keeps it apart, and its plane from
+// the triangle as stored (lib_surface.wgsl), as the back surface pass computes it.
+fn ps_store_back_layer(texel: vec2i, pixel: vec2u, tri: PsTri) {
+    let stored = ps_store_back_triangle(texel, tri);
+//!if !STORAGE_PACKED
+    textureStore(out_back_id, texel, vec4u(tri.id));
+//!endif
+    let plane = ps_surface(stored, pixel);
+    textureStore(out_back_position, texel, plane.position);
+    textureStore(out_back_normal, texel, plane.normal);
 }
 //!endif

@@ -76,14 +76,7 @@ fn back_id(texel: vec2i) -> u32 {
 //!endif
 }
 //!else
-// The storage mode's textures (lib_store.wgsl), and the id where it has one apart.
-//!if !STORAGE_PACKED
-@group(0) @binding(53) var out_id: texture_storage_2d<r32uint, write>;
-//!endif
-// The back layer's plane per pixel, as the back surface pass gives it for the
-// raster back pass (lib_surface.wgsl), from the triangle as stored.
-@group(0) @binding(54) var out_back_position: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(55) var out_back_normal: texture_storage_2d<rgba32float, write>;
+// The back layer's storage, id and plane: lib_store.wgsl (STORE_BACK).
 //!endif
 
 const PHASE_DEPTH: u32 = 0u;
@@ -332,12 +325,6 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
     if (won != 0u) {
         tri = ps_mesh_triangle(~won);
     }
-    let stored = ps_store_triangle(texel, tri);
-//!if !STORAGE_PACKED
-    textureStore(out_id, texel, vec4u(tri.id));
-//!endif
-    let plane = ps_surface(stored, gid.xy);
-    textureStore(out_back_position, texel, plane.position);
-    textureStore(out_back_normal, texel, plane.normal);
+    ps_store_back_layer(texel, gid.xy, tri);
 //!endif
 }

@@ -242,6 +242,44 @@ def test_front_check_reads_its_budgets_against_the_rounds_spread():
     assert "spread" not in bench.front_check(bare[:1], bare[1:])
 
 
+def test_pooled_passes_time_a_scenes_shared_work_by_its_configurations_median():
+    def mk(method, samples, tri, ao, storage="triangle-id", layers="", march="", blur=1):
+        return {
+            "scene": "s", "width": 8, "height": 6, "guard_band": 0, "method": method,
+            "storage": storage, "bits": "", "march": march, "layers": layers,
+            "adaptive": "", "samples": samples, "steps": 4, "blur_radius": blur,
+            "triangle_ms": tri, "surface_ms": 1.0, "ao_ms": ao, "blur_ms": 0.5,
+            "back_ms": 0.0, "hiz_ms": 2.0 if march == "hierarchical" else 0.0,
+            "sum_pass_ms": tri + 1.0 + ao + 0.5, "sum_pass_min_ms": tri + ao,
+            "sum_pass_max_ms": tri + ao + 3.0, "frame_ms": tri + ao + 4.0,
+        }  # fmt: skip
+
+    rows = [
+        mk("gtao", 1, 10.0, 1.0),
+        mk("gtao", 1, 10.0, 1.0, blur=2),  # a blur variant: the same run's passes again
+        mk("gtao", 2, 20.0, 2.0),
+        mk("gtao", 4, 60.0, 4.0),
+        mk("vbao", 1, 90.0, 1.0),  # another method: its own pool
+        mk("psrao/float", 1, 30.0, 1.0, "float", 1, "linear"),
+        mk("psrao-h/float", 1, 50.0, 1.0, "float", 1, "hierarchical"),
+        mk("psrao+back/float", 1, 70.0, 1.0, "float", 2, "linear"),
+    ]
+    out = bench.pooled(rows)
+    # GTAO's three configurations: the median of 10, 20, 60 (the variant counted once)
+    assert [r["triangle_ms"] for r in out[:4]] == [20.0] * 4
+    assert out[4]["triangle_ms"] == 90.0
+    # both marches share psrao's front pass; another layer count does not
+    assert out[5]["triangle_ms"] == out[6]["triangle_ms"] == 40.0
+    assert out[7]["triangle_ms"] == 70.0
+    for r, p in zip(rows, out, strict=True):
+        delta = p["triangle_ms"] - r["triangle_ms"]
+        for k in ("sum_pass_ms", "sum_pass_min_ms", "sum_pass_max_ms", "frame_ms"):
+            assert p[k] == pytest.approx(r[k] + delta)
+        assert p["ao_ms"] == r["ao_ms"] and p["sum_pass_pooled_ms"] == p["sum_pass_ms"]
+    # pooled twice is pooled once
+    assert bench.pooled(out) == out
+
+
 def test_density_and_thin_checks():
     def row(method, tri, steps, mae, ms=1.0, scene="thin"):
         return {
@@ -426,7 +464,8 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
                 and r["method"] == method
                 and (int(r["width"]), int(r["height"])) == big
             ]
-            ok = [float(r["sum_pass_ms"]) for r in sel if float(r["mae"]) <= 0.05]
+            # the table times the pooled frame (report.pooled), which runs.csv adds
+            ok = [float(r["sum_pass_pooled_ms"]) for r in sel if float(r["mae"]) <= 0.05]
             c = cell["cheapest_0.05"]
             assert (c is None) == (not ok)
             if c:
@@ -434,7 +473,10 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
 
     # the checks, recomputed from the CSV files (6-digit rounding of the CSV aside)
     checks = summary["checks"]
-    runs = [_num(r) for r in rows if (int(r["width"]), int(r["height"])) == big]
+    every = bench.pooled([_num(r) for r in rows])
+    for r, got in zip(every, rows, strict=True):
+        assert float(got["sum_pass_pooled_ms"]) == pytest.approx(r["sum_pass_ms"], rel=1e-5)
+    runs = [r for r in every if (r["width"], r["height"]) == big]
     march_seen = set()
     for scene, group in [("thin", runs)] + [
         (f"density {n}", [r for r in den if r["triangles"] == n]) for n in counts

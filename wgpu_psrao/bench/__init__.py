@@ -51,6 +51,7 @@ from .report import (
     cheapest,
     front_check,
     pareto,
+    pooled,
 )
 from .runner import (
     Report,
@@ -98,6 +99,7 @@ __all__ = [
     "interleaved",
     "measure",
     "pareto",
+    "pooled",
     "reference",
     "run",
     "run_bench",

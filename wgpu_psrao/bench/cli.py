@@ -240,10 +240,18 @@ def write_report(report: Report, out: Path, meta: dict, cost, budget_ms, log) ->
     summary: dict = {"resolution": None, "budget_ms": budget_ms, "cells": {}}
     table = ""
     if report.rows:
-        files["runs.csv"] = rp.csv_bytes(report.rows, rp.CSV_FIELDS)
+        # runs.csv keeps each configuration's own pass times and adds the pooled sum;
+        # everything after reads the pooled rows (report.pooled, docs/bench.md)
+        raw = report.rows
+        report = replace(report, rows=rp.pooled(raw))
+        both = [
+            {**r, "sum_pass_pooled_ms": p["sum_pass_ms"]}
+            for r, p in zip(raw, report.rows, strict=True)
+        ]
+        files["runs.csv"] = rp.csv_bytes(both, rp.CSV_FIELDS)
         table, summary = rp.make_table(report, budget_ms)
         summary["headline"] = rp.headline(summary)
-        summary["timing_check"] = rp.timing_check(report.rows)
+        summary["timing_check"] = rp.timing_check(raw)
     res = tuple(summary["resolution"] or ())
     checks = {
         "pareto": rp.pareto_checks(rp.scene_groups(report)),

@@ -6,6 +6,8 @@ from __future__ import annotations
 import csv
 import io
 import math
+import statistics
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +45,7 @@ CSV_FIELDS = [
     "sum_pass_ms",
     "sum_pass_min_ms",
     "sum_pass_max_ms",
+    "sum_pass_pooled_ms",
     "frame_ms",
     "timing_gap_ms",
     "timestamp_ao_ms",
@@ -138,6 +141,70 @@ def screen_space_peers(rows: list[dict]) -> list[dict]:
 def family(rows: list[dict], prefix: str) -> list[dict]:
     """The rows of every storage of one march (``psrao/`` or ``psrao-h/``)."""
     return [r for r in rows if r["method"].startswith(prefix)]
+
+
+# ---------------------------------------------------------------------- pooled passes
+#: The passes whose work a configuration's samples, steps, blur and --adaptive leave
+#: alone: a scene's configurations that share what does change it (pool_key) do the
+#: same work there, so their times of it are measurements of one thing.
+POOLED_PASSES = ("triangle_ms", "surface_ms", "back_ms", "hiz_ms")
+
+#: what makes two runs.csv rows one configuration (its blur variants share its passes)
+CONFIG_KEY = (
+    "scene", "width", "height", "method", "storage", "bits", "march", "layers",
+    "adaptive", "samples", "steps",
+)  # fmt: skip
+
+
+def pool_key(row: dict, field: str) -> tuple:
+    """What the work of pass ``field`` depends on in a runs.csv row: the scene, the
+    render size and guard band; psrao's storage, its bits and the layer count (with
+    the fused back pass the front pass keeps the back layer's candidates), or the peer
+    itself; the pyramid also the march."""
+    key = (row["scene"], row["width"], row["height"], row.get("guard_band", ""))
+    if is_ours(row["method"]):
+        key += ("psrao", row["storage"], row["bits"], row["layers"])
+    else:
+        key += (row["method"],)
+    return key + ((row["march"],) if field == "hiz_ms" else ())
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def pooled(rows: list[dict]) -> list[dict]:
+    """``rows`` with each of POOLED_PASSES the median over the distinct configurations
+    that share its pool_key, and the frame's sums (the sum of the passes, its rounds'
+    min and max, the wall clock) moved by as much; ``sum_pass_pooled_ms`` the new sum.
+    Why (docs/bench.md, "Pooled passes"): one configuration's median of three rounds
+    still carries the machine's speed at its moments, and a front takes each method's
+    cheapest frames, so a method with many cheap configurations is timed by its
+    luckiest first pass. On the bunny (run of d1852a3) GTAO's cheapest frame had a
+    triangle pass of 35.8 ms, its 40 configurations' median 44.4 ms."""
+    first: dict = {}
+    for r in rows:
+        first.setdefault(tuple(r.get(k) for k in CONFIG_KEY), r)
+    pools: dict = defaultdict(list)
+    for r in first.values():
+        for f in POOLED_PASSES:
+            if _finite(r.get(f)):
+                pools[f, pool_key(r, f)].append(r[f])
+    median = {k: statistics.median(v) for k, v in pools.items()}
+    out = []
+    for r in rows:
+        new = dict(r)
+        delta = 0.0
+        for f in POOLED_PASSES:
+            if _finite(r.get(f)):
+                new[f] = median[f, pool_key(r, f)]
+                delta += new[f] - r[f]
+        for f in ("sum_pass_ms", "sum_pass_min_ms", "sum_pass_max_ms", "frame_ms"):
+            if _finite(r.get(f)):
+                new[f] = r[f] + delta
+        new["sum_pass_pooled_ms"] = new["sum_pass_ms"]
+        out.append(new)
+    return out
 
 
 # ---------------------------------------------------------------------- selection
@@ -1145,8 +1212,15 @@ def timing_of(row: dict) -> str:
     frames, rounds = row["frames"], row.get("rounds") or 1
     each = f"{frames} frame{'s' if frames != 1 else ''} after a warm-up"
     if rounds == 1:
-        return f"median of {each}"
-    return f"median over {rounds} rounds minutes apart, each the median of {each}"
+        out = f"median of {each}"
+    else:
+        out = f"median over {rounds} rounds minutes apart, each the median of {each}"
+    if "sum_pass_pooled_ms" in row:
+        out += (
+            "; the triangle, surface, back and pyramid passes pooled: the median over the "
+            "configurations that share their work"
+        )
+    return out
 
 
 def parse_csv(text: str) -> list[dict]:

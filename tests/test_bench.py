@@ -606,6 +606,22 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     for name in ("table.md", "readme.md", "runs.csv", "triangles.csv", "density.csv"):
         assert (again / name).read_text() == (out / name).read_text(), name
     assert json.loads((again / "summary.json").read_text()) == summary
+    # a run from before the pooled column: the report pools its pass times the same way
+    old = tmp_path / "old"
+    old.mkdir()
+    for p in out.iterdir():
+        (old / p.name).write_bytes(p.read_bytes())
+    table_rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
+    fields = [f for f in table_rows[0] if f != "sum_pass_pooled_ms"]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    w.writerows(table_rows)
+    (old / "runs.csv").write_text(buf.getvalue())
+    again_old = tmp_path / "again_old"
+    assert main(["bench", "--report-from", str(old), "--out", str(again_old)]) == 0
+    for name in ("table.md", "readme.md", "runs.csv"):
+        assert (again_old / name).read_text() == (out / name).read_text(), name
     assert main(["bench", "--report-from", str(tmp_path / "none"), "--out", str(again)]) == 2
     assert main(["bench", "--report-from", str(out), "--scenes", "thin", "--out", str(again)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

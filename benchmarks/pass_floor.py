@@ -78,12 +78,18 @@ def main() -> int:
         print(f"\n{name} ({scene.triangle_count} triangles)\n")
         print(f"| pass | {head} | floor | slope |")
         print("|---|" + "---:|" * (len(sizes) + 2))
-        pixels = np.array([w * h for w, h in sizes], dtype=float)
+        pixels = [float(w * h) for w, h in sizes]
         for p in passes:
-            med = np.array([statistics.median(times[(p, s)]) for s in sizes])
-            slope, floor = np.polyfit(pixels, med, 1)
-            cells = " | ".join(f"{m:.2f}" for m in med)
-            print(f"| {p} | {cells} | {floor:.2f} | {slope * 1e6:.1f} |")
+            # a pass can run at some sizes only (the auto back pass follows the triangles
+            # per pixel: pin back_pass in CONFIG to compare one); the line needs two
+            med = [statistics.median(times[(p, s)]) if (p, s) in times else None for s in sizes]
+            cells = " | ".join("-" if m is None else f"{m:.2f}" for m in med)
+            have = [(n, m) for n, m in zip(pixels, med, strict=True) if m is not None]
+            fit = "- | -"
+            if len(have) >= 2:
+                slope, floor = np.polyfit(*zip(*have, strict=True), 1)
+                fit = f"{floor:.2f} | {slope * 1e6:.1f}"
+            print(f"| {p} | {cells} | {fit} |")
     return 0
 
 

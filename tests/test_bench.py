@@ -613,11 +613,7 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         (old / p.name).write_bytes(p.read_bytes())
     table_rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
     fields = [f for f in table_rows[0] if f != "sum_pass_pooled_ms"]
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
-    w.writeheader()
-    w.writerows(table_rows)
-    (old / "runs.csv").write_text(buf.getvalue())
+    (old / "runs.csv").write_bytes(bench.report.csv_bytes(table_rows, fields))
     again_old = tmp_path / "again_old"
     assert main(["bench", "--report-from", str(old), "--out", str(again_old)]) == 0
     for name in ("table.md", "readme.md", "runs.csv"):

@@ -203,6 +203,28 @@ def test_front_check_finds_the_budgets_where_psrao_is_above():
     assert c["verdict"].endswith(": 1 where its best is worse (4.0 ms)")
 
 
+def test_front_check_gives_the_first_passes_beside_the_peers_cheapest_frame():
+    def mk(m, t, e, tri, surf, back=0.0, hiz=0.0):
+        passes = {"triangle_ms": tri, "surface_ms": surf, "back_ms": back, "hiz_ms": hiz}
+        return {"method": m, "sum_pass_ms": t, "mae": e, **passes}
+
+    # ours' cheapest frame is 9 ms, its first passes 2 + 3 + 2.5 = 7.5 ms at the
+    # cheapest (the 12 ms frame's are 8.5): more than the peer's whole 6 ms frame
+    ours = [mk("psrao+back/packed32", 9.0, 0.05, 2.0, 3.0, 2.5), mk("x", 12.0, 0.01, 3.0, 3.0, 2.5)]
+    peer = [mk("gtao", 6.0, 0.2, 2.0, 2.5), mk("gtao", 10.0, 0.03, 2.0, 2.5)]
+    c = bench.front_check(ours, peer)
+    assert c["no_frame"] == 1
+    assert c["verdict"].endswith(
+        ": 1 below its cheapest frame (9.0 ms; its first passes alone 7.5 ms, "
+        "the peer's cheapest frame 6.0 ms), 1 where its best is worse (10.0 ms)"
+    )
+    # a pyramid counts: it runs before the first direction too
+    ours[0]["hiz_ms"] = 1.5
+    assert bench.report.first_passes_ms(ours) == 8.5
+    # rows without pass times (older unit rows) keep the short reading
+    assert bench.report.first_passes_ms([{"sum_pass_ms": 1.0}]) is None
+
+
 def test_front_check_reads_its_budgets_against_the_rounds_spread():
     def mk(m, t, lo, hi, e):
         return {

@@ -350,7 +350,8 @@ def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict
         parts = []
         if none:
             cheapest = min(r["sum_pass_ms"] for r in ours) if ours else math.inf
-            parts.append(f"{len(none)} below its cheapest frame ({cheapest:.1f} ms)")
+            floor = first_passes_words(ours, peer)
+            parts.append(f"{len(none)} below its cheapest frame ({cheapest:.1f} ms{floor})")
         if worse:
             lo, hi = (f"{worse[k]['budget_ms']:.1f}" for k in (0, -1))
             span = lo if lo == hi else f"{lo} .. {hi}"
@@ -373,6 +374,28 @@ def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict
             f"{spread['below']}"
         )
     return out
+
+
+def first_passes_ms(rows: list[dict]) -> float | None:
+    """The cheapest of ``rows``' first passes (POOLED_PASSES: what a frame costs before
+    its first direction: triangle, surface, back layer, pyramid), or None where a row
+    has no triangle pass time (the checks' own unit rows); a pass a row does not run
+    (no back layer, no pyramid) counts 0."""
+    if not rows or not all(_finite(r.get("triangle_ms")) for r in rows):
+        return None
+    sums = [sum(r[f] for f in POOLED_PASSES if _finite(r.get(f))) for r in rows]
+    return min(sums) if sums else None
+
+
+def first_passes_words(ours: list[dict], peer: list[dict]) -> str:
+    """ "; its first passes alone A ms, the peer's cheapest frame B ms" where the rows
+    have the passes: the budgets below ours' cheapest frame are lost before a direction
+    is marched where A alone exceeds B (docs/bench.md, "The checks")."""
+    first = first_passes_ms(ours)
+    if first is None or not peer:
+        return ""
+    cheapest = min(r["sum_pass_ms"] for r in peer)
+    return f"; its first passes alone {first:.1f} ms, the peer's cheapest frame {cheapest:.1f} ms"
 
 
 def _timed(rows: list[dict], key: str) -> list[dict]:

@@ -2,6 +2,7 @@
 
     python benchmarks/shader_variants.py DIR [DIR ...] [--config CONFIG] [--scenes default]
                                          [--size 192x144] [--rounds 8] [--frames 3] [--rays 0]
+                                         [--control]
 
 Each DIR holds ``.wgsl`` files that replace the package's files of the same names
 (the others stay as shipped): a variant of a pass or of a library, as a session tries
@@ -12,12 +13,15 @@ over the rounds of each round's median of frames, and its ratio to the package's
 the sum of the passes with [min .. max] over the rounds; and the AO after the blur:
 "same" where it is the package's bit for bit, else its largest difference (with
 ``--rays N`` also the MAE against the Embree reference of N rays, as in_turn.py).
+``--control`` adds a second renderer of the package's own files ("package, again"):
+its ratios are the noise a variant's must stand out of.
 
 Why one process: on lavapipe the same shaders timed in two processes a minute apart
 read up to 50% apart (a CPU adapter's speed drifts with the machine), as much as the
 variants measured in earlier sessions differed; in turn in one process the drift is
-shared. Not a test: nothing is asserted; a missing folder, a file that is not one of
-the package's shaders or a bad setting exits 2 with one line naming it.
+mostly shared (the control read 0.98x to 1.15x on the AO pass, 2026-12-23). Not a
+test: nothing is asserted; a missing folder, a file that is not one of the package's
+shaders or a bad setting exits 2 with one line naming it.
 """
 
 from __future__ import annotations
@@ -82,6 +86,7 @@ def main() -> int:
     ap.add_argument("folders", nargs="+", metavar="DIR")
     ap.add_argument("--config", default="")
     ap.add_argument("--rays", type=int, default=0)
+    ap.add_argument("--control", action="store_true")
     ap.set_defaults(scenes="default", rounds=8, frames=3)
     args = ap.parse_args()
     try:
@@ -90,7 +95,8 @@ def main() -> int:
             raise culprit("--size", f"'{args.size}' is not WIDTHxHEIGHT")
         changes = {"width": int(w), "height": int(h), **parse_config(args.config)}
         Settings().replace("--config", **changes)  # a bad name or value: one line, first
-        trees = [("package", {})] + [(f, variant_files(f)) for f in args.folders]
+        trees = [("package", {})] + [("package, again", {})] * args.control
+        trees += [(f, variant_files(f)) for f in args.folders]
         for name in scene_names(args.scenes):
             run_scene(name, changes, trees, args)
     except PsraoError as e:

@@ -12,6 +12,15 @@ from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
 from wgpu_psrao.bench.runner import errors, reference, timed_frames
 from wgpu_psrao.bench.scenes import BUNNY
+from wgpu_psrao.errors import culprit
+
+
+def parse_size(text: str, flag: str) -> tuple[int, int]:
+    """``WxH`` -> (W, H), both positive; else one line naming ``flag``."""
+    w, sep, h = text.partition("x")
+    if not (sep and w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
+        raise culprit(flag, f"'{text}' is not WIDTHxHEIGHT")
+    return int(w), int(h)
 
 
 def scene_names(raw: str) -> list[str]:

@@ -21,7 +21,7 @@ import statistics
 import sys
 
 import numpy as np
-from common import scene_names
+from common import parse_size, scene_names
 from in_turn import parse_config
 
 from wgpu_psrao import Renderer, load_scene
@@ -32,12 +32,7 @@ from wgpu_psrao.settings import Settings
 
 
 def parse_sizes(text: str) -> list[tuple[int, int]]:
-    out = []
-    for part in filter(None, text.split(",")):
-        w, sep, h = part.partition("x")
-        if not (sep and w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
-            raise culprit("--sizes", f"'{part}' is not WIDTHxHEIGHT")
-        out.append((int(w), int(h)))
+    out = [parse_size(part, "--sizes") for part in filter(None, text.split(","))]
     if len(out) < 2:
         raise culprit("--sizes", "needs two sizes or more (a line through them)")
     return out

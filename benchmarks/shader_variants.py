@@ -32,7 +32,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from common import in_turn_parser, scene_names
+from common import in_turn_parser, parse_size, scene_names
 from in_turn import parse_config
 
 from wgpu_psrao import Renderer, load_scene, shaders
@@ -90,10 +90,8 @@ def main() -> int:
     ap.set_defaults(scenes="default", rounds=8, frames=3)
     args = ap.parse_args()
     try:
-        w, sep, h = args.size.partition("x")
-        if not (sep and w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
-            raise culprit("--size", f"'{args.size}' is not WIDTHxHEIGHT")
-        changes = {"width": int(w), "height": int(h), **parse_config(args.config)}
+        w, h = parse_size(args.size, "--size")
+        changes = {"width": w, "height": h, **parse_config(args.config)}
         Settings().replace("--config", **changes)  # a bad name or value: one line, first
         trees = [("package", {})] + [("package, again", {})] * args.control
         trees += [(f, variant_files(f)) for f in args.folders]

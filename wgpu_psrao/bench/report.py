@@ -383,8 +383,7 @@ def first_passes_ms(rows: list[dict]) -> float | None:
     (no back layer, no pyramid) counts 0."""
     if not rows or not all(_finite(r.get("triangle_ms")) for r in rows):
         return None
-    sums = [sum(r[f] for f in POOLED_PASSES if _finite(r.get(f))) for r in rows]
-    return min(sums) if sums else None
+    return min(sum(r[f] for f in POOLED_PASSES if _finite(r.get(f))) for r in rows)
 
 
 def first_passes_words(ours: list[dict], peer: list[dict]) -> str:
@@ -392,7 +391,7 @@ def first_passes_words(ours: list[dict], peer: list[dict]) -> str:
     have the passes: the budgets below ours' cheapest frame are lost before a direction
     is marched where A alone exceeds B (docs/bench.md, "The checks")."""
     first = first_passes_ms(ours)
-    if first is None or not peer:
+    if first is None:
         return ""
     cheapest = min(r["sum_pass_ms"] for r in peer)
     return f"; its first passes alone {first:.1f} ms, the peer's cheapest frame {cheapest:.1f} ms"

@@ -163,3 +163,23 @@ def test_module_entry_point(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert out.exists() and "Traceback" not in proc.stderr
+
+
+def test_written_files_get_the_mode_open_gives(tmp_path):
+    """An atomic write (staged through mkstemp, which makes files 0600) leaves the
+    output as readable as a plain open() would: 0666 less the umask."""
+    import os
+
+    from wgpu_psrao.export import atomic_write_bytes
+
+    out = tmp_path / "a.png"
+    atomic_write_bytes(out, b"x")
+    plain = tmp_path / "b.png"
+    plain.write_bytes(b"x")
+    assert out.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
+    old = os.umask(0o027)
+    try:
+        atomic_write_bytes(out, b"y")
+    finally:
+        os.umask(old)
+    assert out.stat().st_mode & 0o777 == 0o640 and out.read_bytes() == b"y"

@@ -19,6 +19,12 @@ import numpy as np
 from .errors import culprit
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
@@ -28,6 +34,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise culprit(str(p), f"directory {parent} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=parent)
     try:
+        # mkstemp makes the file private (0600); the output gets the mode open() gives
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()

@@ -16,8 +16,15 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 
-from common import measured_in_turn, scene_names, scenes_with_reference
+from common import (
+    exits_on_error,
+    measured_in_turn,
+    parse_list,
+    scene_names,
+    scenes_with_reference,
+)
 
 
 def main() -> None:
@@ -32,7 +39,7 @@ def main() -> None:
     ap.add_argument("--storage", default="float", choices=("packed", "float", "triangle-id"))
     args = ap.parse_args()
     steps = args.steps or (16 if args.march == "linear" else 64)
-    directions = [int(n) for n in args.directions.split(",")]
+    directions = parse_list(args.directions, "--directions")
     print("| scene | directions | every direction: AO ms, sum ms, MAE (bias) | adaptive |")
     print("|---|---:|---|---|")
     for name, base, r, ref, mask in scenes_with_reference(
@@ -63,4 +70,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("adaptive.py", main))

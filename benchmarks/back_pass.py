@@ -16,7 +16,9 @@ nothing is asserted.
 
 from __future__ import annotations
 
-from common import in_turn_parser, print_in_turn
+import sys
+
+from common import exits_on_error, in_turn_parser, parse_size, print_in_turn
 
 PASSES = ("triangle", "surface", "back", "back_surface", "ao")
 
@@ -25,6 +27,7 @@ def main() -> None:
     ap = in_turn_parser(__doc__)
     ap.add_argument("--storage", default="packed")
     args = ap.parse_args()
+    parse_size(args.size, "--size")  # a bad size: one line, before the table
     print(
         f"{args.size}, {args.storage}, 4 x 16, two layers; ms: median [min .. max] of {args.rounds}"
     )
@@ -35,4 +38,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("back_pass.py", main))

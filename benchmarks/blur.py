@@ -16,8 +16,9 @@ Not a test: nothing is asserted.
 from __future__ import annotations
 
 import argparse
+import sys
 
-from common import scene_names, scenes_with_reference
+from common import exits_on_error, parse_list, scene_names, scenes_with_reference
 
 from wgpu_psrao.bench.grid import Config
 from wgpu_psrao.bench.runner import measure, settings_of
@@ -32,7 +33,7 @@ def main() -> None:
     ap.add_argument("--rays", type=int, default=1024)
     args = ap.parse_args()
     w, h = args.width, args.height
-    radii = [int(n) for n in args.radii.split(",")]
+    radii = parse_list(args.radii, "--radii")
     scenes = scene_names(args.scenes)
     configs = [Config("psrao", "packed", (11, 11, 10), n, 16, "linear", 2) for n in (1, 4, 16)]
     configs.append(Config("gtao", "triangle-id", (11, 11, 10), 4, 16))
@@ -51,4 +52,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("blur.py", main))

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import argparse
 import statistics
-from collections.abc import Iterator
+import sys
+from collections.abc import Callable, Iterator
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
 from wgpu_psrao.bench.runner import errors, reference, timed_frames
 from wgpu_psrao.bench.scenes import BUNNY
-from wgpu_psrao.errors import culprit
+from wgpu_psrao.errors import PsraoError, culprit
 
 
 def parse_size(text: str, flag: str) -> tuple[int, int]:
@@ -21,6 +22,29 @@ def parse_size(text: str, flag: str) -> tuple[int, int]:
     if not (sep and w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
         raise culprit(flag, f"'{text}' is not WIDTHxHEIGHT")
     return int(w), int(h)
+
+
+def parse_list(text: str, flag: str, kind: Callable[[str], object] = int) -> list:
+    """``a,b,c`` -> [kind(a), kind(b), kind(c)], at least one; else one line naming ``flag``."""
+    try:
+        out = [kind(part) for part in text.split(",")]
+    except ValueError:
+        out = []
+    if not out:
+        name = getattr(kind, "__name__", "value")
+        raise culprit(flag, f"'{text}' is not a comma-separated list of {name}s")
+    return out
+
+
+def exits_on_error(script: str, body: Callable[[], object]) -> int:
+    """Runs ``body``; a PsraoError (a bad flag or setting) is one line on stderr and the
+    error's exit status (2), never a traceback."""
+    try:
+        body()
+    except PsraoError as e:
+        print(f"{script}: error: {e}", file=sys.stderr)
+        return e.exit_code
+    return 0
 
 
 def scene_names(raw: str) -> list[str]:
@@ -98,8 +122,9 @@ def in_turn_parser(doc: str) -> argparse.ArgumentParser:
 
 def print_in_turn(args, changes: dict, setting: str, values: tuple, passes: tuple, *cells):
     """passes_in_turn over the scenes and at the size of ``args``, printed as table
-    rows: scene, triangles, ``cells``, the value, then the passes' cells."""
-    w, h = (int(v) for v in args.size.split("x"))
+    rows: scene, triangles, ``cells``, the value, then the passes' cells. A bad
+    --size raises PsraoError before any render."""
+    w, h = parse_size(args.size, "--size")
     rows = passes_in_turn(
         scene_names(args.scenes),
         {"width": w, "height": h, **changes},

@@ -13,6 +13,9 @@ from __future__ import annotations
 import argparse
 import itertools
 import statistics
+import sys
+
+from common import exits_on_error
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.export import atomic_write_bytes
@@ -84,4 +87,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("effects.py", main))

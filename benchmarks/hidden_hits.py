@@ -25,9 +25,10 @@ nothing is asserted.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
-from common import scene_names
+from common import exits_on_error, parse_size, scene_names
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
@@ -136,7 +137,7 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=64)
     ap.add_argument("--steps", type=int, default=32)
     args = ap.parse_args()
-    w, h = (int(v) for v in args.size.split("x"))
+    w, h = parse_size(args.size, "--size")
     scenes = scene_names(args.scenes)
     print(
         f"{w}x{h}, {args.rays} rays per pixel; psrao float, linear, {args.samples} x "
@@ -178,4 +179,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("hidden_hits.py", main))

@@ -20,7 +20,13 @@ from __future__ import annotations
 import statistics
 import sys
 
-from common import in_turn_parser, measured_in_turn, scene_names, scenes_with_reference
+from common import (
+    in_turn_parser,
+    measured_in_turn,
+    parse_size,
+    scene_names,
+    scenes_with_reference,
+)
 
 from wgpu_psrao.errors import PsraoError, culprit
 from wgpu_psrao.settings import Settings
@@ -53,8 +59,8 @@ def main() -> int:
     ap.add_argument("--rays", type=int, default=1024)
     ap.set_defaults(scenes="default", rounds=3, frames=3)
     args = ap.parse_args()
-    w, h = (int(v) for v in args.size.split("x"))
     try:
+        w, h = parse_size(args.size, "--size")
         configs = [parse_config(c) for c in args.configs]
         for c in configs:
             Settings().replace("CONFIG", **c)  # a bad name or value: one line, before any run

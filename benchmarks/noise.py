@@ -13,8 +13,9 @@ white -> interleaved figures come from. Not a test: nothing is asserted.
 from __future__ import annotations
 
 import argparse
+import sys
 
-from common import scene_names, scenes_with_reference
+from common import exits_on_error, parse_list, scene_names, scenes_with_reference
 
 from wgpu_psrao.bench.grid import Config
 from wgpu_psrao.bench.runner import measure, settings_of
@@ -30,7 +31,7 @@ def main() -> None:
     ap.add_argument("--rays", type=int, default=1024)
     args = ap.parse_args()
     w, h = args.width, args.height
-    samples = [int(n) for n in args.samples.split(",")]
+    samples = parse_list(args.samples, "--samples")
     scenes = scene_names(args.scenes)
     configs = [Config("psrao", "packed", (11, 11, 10), n, 16, "linear", 2) for n in samples]
     configs.append(Config("gtao", "triangle-id", (11, 11, 10), 4, 16))
@@ -50,4 +51,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("noise.py", main))

@@ -17,7 +17,9 @@ the store_pass setting's default come from. Not a test: nothing is asserted.
 
 from __future__ import annotations
 
-from common import in_turn_parser, print_in_turn
+import sys
+
+from common import exits_on_error, in_turn_parser, parse_size, print_in_turn
 
 PASSES = ("triangle", "surface", "back", "back_surface", "ao")
 
@@ -28,6 +30,7 @@ def main() -> None:
     ap.add_argument("--back-pass", default="raster")
     ap.add_argument("--storages", default="packed,float")
     args = ap.parse_args()
+    parse_size(args.size, "--size")  # a bad size: one line, before the table
     print(
         f"{args.size}, 4 x 16, {args.layers} layer(s), back pass {args.back_pass}; "
         f"ms: median [min .. max] of {args.rounds}"
@@ -47,4 +50,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("store_pass.py", main))

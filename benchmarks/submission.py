@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
+
+from common import exits_on_error
 
 from wgpu_psrao import Renderer, load_scene
 
@@ -42,4 +45,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("submission.py", main))

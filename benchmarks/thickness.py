@@ -13,9 +13,10 @@ thickness (settings.py) comes from. Not a test: nothing is asserted.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
-from common import scene_names
+from common import exits_on_error, parse_list, scene_names
 
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
@@ -32,7 +33,7 @@ def main() -> None:
     ap.add_argument("--thickness", default="0.05,0.1,0.15,0.2,0.3")
     ap.add_argument("--rays", type=int, default=256)
     args = ap.parse_args()
-    thicknesses = [float(t) for t in args.thickness.split(",")]
+    thicknesses = parse_list(args.thickness, "--thickness", float)
     scenes = scene_names(args.scenes)
     mae: dict[str, list[float]] = {}
     print(f"{args.width}x{args.height}, {args.samples} x {args.steps}, {args.rays} rays")
@@ -63,4 +64,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(exits_on_error("thickness.py", main))

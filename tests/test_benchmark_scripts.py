@@ -1,0 +1,40 @@
+"""The benchmark scripts' bad input: exit status 2 and one line naming the flag, before
+any table or render (the standard every command line here keeps)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+CASES = [
+    ("in_turn.py", ["method=psrao", "--size", "192"], "--size"),
+    ("shader_variants.py", [str(BENCHMARKS), "--size", "axb"], "--size"),
+    ("pass_floor.py", ["--sizes", "16x12"], "--sizes"),
+    ("back_pass.py", ["--size", "0x72"], "--size"),
+    ("store_pass.py", ["--size", "x"], "--size"),
+    ("hidden_hits.py", ["--size", "96x"], "--size"),
+    ("adaptive.py", ["--directions", "4,x"], "--directions"),
+    ("blur.py", ["--radii", ""], "--radii"),
+    ("noise.py", ["--samples", "1.5"], "--samples"),
+    ("thickness.py", ["--thickness", "thin"], "--thickness"),
+]
+
+
+@pytest.mark.parametrize(("script", "args", "flag"), CASES, ids=[c[0] for c in CASES])
+def test_bad_flag_is_one_line_and_exit_2(script, args, flag):
+    proc = subprocess.run(
+        [sys.executable, str(BENCHMARKS / script), *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2, proc.stderr
+    assert len(lines) == 1 and lines[0].startswith(f"{script}: error:"), proc.stderr
+    assert flag in lines[0]
+    assert proc.stdout == ""  # nothing measured, no table begun

@@ -164,6 +164,7 @@ class Inspector:
                     "adaptive",
                     "layers",
                     "back_pass",
+                    "back_resolution",
                     "guard_band",
                 ):
                     self._setting(name, changes)

@@ -85,6 +85,7 @@ class FramePlan:
     back_pass: str = "raster"  # how the back layer is found: "raster", "compute" or "fused"
     store_pass: str = "fragment"  # which pass writes the triangle storage (settings)
     atomic64: bool = False  # the device has 64-bit atomicMax (GpuContext.has_atomic64)
+    back_half: bool = False  # the back layer on a half grid (--back-resolution half)
 
     @property
     def render_size(self) -> tuple[int, int]:
@@ -128,6 +129,13 @@ class FramePlan:
         fragment stage writes the back passes' per-pixel word, the surface pass
         resolves it; the frame has no back pass."""
         return self.back and self.back_pass == "fused"
+
+    @property
+    def back_size(self) -> tuple[int, int]:
+        """The back layer's grid: the render grid, or with --back-resolution half one
+        texel per 2 x 2 block of it (lib_back.wgsl)."""
+        w, h = self.render_size
+        return ((w + 1) // 2, (h + 1) // 2) if self.back_half else (w, h)
 
     @property
     def peel(self) -> bool:
@@ -312,6 +320,7 @@ def make_plan(
         adaptive=settings.adaptive and settings.method == "psrao",
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
+        back_half=settings.back_resolution == "half" and settings.layers >= 2,
         store_pass=settings.store_pass,
         atomic64=atomic64,
         guard=guard,
@@ -350,10 +359,14 @@ def back_pass_for(
     12.3: below one triangle per pixel the compute pass's walk costs little)."""
     if settings.back_pass == "fused" and not atomic64:
         return "compute"  # the front pass's fragment stage keeps one 64-bit word per pixel
+    half = settings.back_resolution == "half"
     if settings.back_pass != "auto":
-        return settings.back_pass
+        # the raster back pass draws the render grid: a half grid is found in compute
+        return "compute" if half and settings.back_pass == "raster" else settings.back_pass
     g = max(settings.guard_band, 0) if guard is None else guard
     pixels = (settings.width + 2 * g) * (settings.height + 2 * g)
     if atomic64 and triangles >= FUSED_BACK_FROM * pixels:
         return "fused"
-    return "compute" if triangles >= COMPUTE_BACK_FROM[atomic64] * pixels else "raster"
+    if half or triangles >= COMPUTE_BACK_FROM[atomic64] * pixels:
+        return "compute"
+    return "raster"

@@ -25,6 +25,7 @@ import numpy as np
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
 from .frame import (
+    BACK,
     FRAME_BUFFERS,
     MIPMAPPED,
     OUTPUTS,
@@ -154,7 +155,7 @@ class Renderer:
         self._bind_groups: dict[tuple, object] = {}
         self.pipeline_creations = 0
         self._signatures: dict[str, tuple] = {}
-        self._textures_size: tuple[int, int] | None = None
+        self._textures_size: tuple | None = None  # (image size, guard band, back_half)
         self._uniform_bytes = b""
         self.last_timestamps_ms: dict[str, float] = {}
         self._geometry_version = 0
@@ -412,9 +413,12 @@ class Renderer:
                 f"{plan.size[0]}x{plan.size[1]}{band} exceeds this device's "
                 f"max-texture-dimension-2d {max_dim}",
             )
-        if (plan.size, plan.guard) != self._textures_size:
+        # the grids every texture and frame buffer is sized by (the back layer's may be
+        # half the render grid: --back-resolution)
+        grids = (plan.size, plan.guard, plan.back_half)
+        if grids != self._textures_size:
             self.res.release_all(keep={"frame", "sync", "positions", "indices", "timestamps"})
-            self._textures_size = (plan.size, plan.guard)
+            self._textures_size = grids
             self._bind_groups.clear()
             self._signatures.clear()
         wanted = plan.textures()
@@ -847,6 +851,8 @@ def texture_shape(name: str, plan: FramePlan) -> tuple[tuple[int, int], int]:
     render grid (the guard band included), the AO and the colour on the image's."""
     if name in MIPMAPPED:
         return hiz_size(plan.render_size), hiz_levels(plan.render_size)
+    if name.startswith(BACK):
+        return plan.back_size, 1  # the render grid, or half of it (--back-resolution)
     return (plan.render_size if on_render_grid(name) else plan.size), 1
 
 

@@ -36,6 +36,7 @@ VIEWS = (
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 BACK_PASSES = ("auto", "raster", "compute", "fused")
+BACK_RESOLUTIONS = ("full", "half")
 STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
 DIRECTIONS = ("auto", "r2", "lattice")
@@ -177,6 +178,24 @@ class Settings:
         "64-bit atomics, else compute, and without them compute from one triangle per "
         "render pixel, else raster; "
         "the same layer but for ties at pixel centres on shared edges (docs/march.md)",
+    )
+    # half: at 192x144 on lavapipe, in turn, two layers, 4 x 8: the default scene's
+    # compute back pass 5.3 -> 2.3 ms; MAE (1024 rays) default 0.0123 -> 0.0130, thin,
+    # open and the bunny the same; but an object under two texels wide loses its solid
+    # where its blocks' first texels miss it (thin at 96x72, hierarchical: bias -0.0001
+    # -> +0.0032), so full stays the default (docs/march.md, "The back layer on half
+    # the grid")
+    back_resolution: str = setting(
+        "full",
+        choices=BACK_RESOLUTIONS,
+        stage="triangle",
+        shader=True,
+        help="--layers 2 and 3: the back layer's grid: full (a back face per render pixel) "
+        "or half (one per 2x2 block of pixels, found at the block's first pixel; a pixel "
+        "takes its block's back plane where it belongs to the pixel's own closed mesh, "
+        "else it has no interval, as with one layer): a quarter of the back layer's "
+        "per-pixel work and memory for a solid's depth read from a plane up to a pixel "
+        "away; with the raster back pass the compute one (docs/march.md)",
     )
     # resolve: on lavapipe at 192x144 the default scene's triangle + surface passes
     # 13.5 -> 10.5 ms (packed), 15.8 -> 12.0 ms (float); the bunny's about the same

@@ -56,6 +56,8 @@ class CompositePass(ComputePass):
             "SMOOTH": int(reads["shading_normal"]),
             "VIEW_" + ("VERTEX" if view.startswith("vertex") else view.upper()): 1,
         }
+        if reads["back_depth"]:
+            d["BACK_HALF"] = int(plan.back_half)  # the back layer per 2 x 2 block
         if reads["triangles"]:
             d["STORAGE"] = plan.storage.replace("-", "_")
         if view.startswith("vertex"):

@@ -79,6 +79,7 @@ class HizPass(ComputePass):
 
     def defines(self, plan):
         d = {"LAYERS": int(plan.back), "STORAGE": plan.storage.replace("-", "_")}
+        d["BACK_HALF"] = int(plan.back and plan.back_half)
         if plan.peel:
             d["PEEL"] = 1  # the far bounds reach the peel triangles
         return d

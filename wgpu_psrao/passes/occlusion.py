@@ -74,6 +74,7 @@ class AoPass(ComputePass):
 
     def defines(self, plan):
         d = {"STORAGE": plan.storage.replace("-", "_"), "LAYERS": int(plan.back)}
+        d["BACK_HALF"] = int(plan.back and plan.back_half)
         d.update(sequence_defines(plan))
         if plan.peel:
             d["PEEL"] = 1

@@ -39,6 +39,10 @@ class SurfacePass(ComputePass):
                 )
         if self.resolves_back(plan):
             out += fused_back_bindings(plan.storage)
+        if self.tags_meshes(plan):
+            from .triangle import SOLID_BINDING
+
+            out.append(SOLID_BINDING)
         out = list({b.index: b for b in out}.values())
         return [
             *out,
@@ -51,6 +55,12 @@ class SurfacePass(ComputePass):
         surface pass with --back-pass fused)."""
         return plan.fused_back
 
+    def tags_meshes(self, plan) -> bool:
+        """Whether position.w holds 1 + the texel's closed-mesh code (the front surface
+        pass with --back-resolution half: a texel's check of its block's back plane,
+        wgsl/psrao/lib_back.wgsl)."""
+        return plan.back and plan.back_half
+
     def defines(self, plan):
         mode = plan.storage.upper().replace("-", "_")
         return {
@@ -59,11 +69,13 @@ class SurfacePass(ComputePass):
             "RESOLVE": int(plan.resolve),
             "FUSED_BACK": int(self.resolves_back(plan)),
             "STORE_BACK": int(self.resolves_back(plan)),
+            "BACK_HALF": int(self.tags_meshes(plan)),
         }
 
     def prepare(self, r, plan) -> None:
-        """With the fused back pass: the solid codes (the triangle pass made the word)."""
-        if self.resolves_back(plan):
+        """With the fused back pass (the triangle pass made the word) or the mesh tags:
+        the solid codes."""
+        if self.resolves_back(plan) or self.tags_meshes(plan):
             from .triangle import solid_codes
 
             solid_codes(r)
@@ -89,3 +101,6 @@ class BackSurfacePass(SurfacePass):
 
     def resolves_back(self, plan) -> bool:
         return False
+
+    def tags_meshes(self, plan) -> bool:
+        return False  # the raster back pass's layer is on the render grid

@@ -57,6 +57,7 @@ class TrianglePass(Pass):
             "SMOOTH": int(plan.smooth),
             "BACK_KEY": int(self.keeps_back_candidates(plan)),
             "FACING": int(self.keeps_back_candidates(plan)),
+            "BACK_HALF": int(self.keeps_back_candidates(plan) and plan.back_half),
         }
 
     def prepare(self, r, plan) -> None:
@@ -247,6 +248,10 @@ class BackComputePass(BackTrianglePass):
             "STORAGE": plan.storage.replace("-", "_"),
             "ATOMIC64": int(plan.atomic64),
             "STORE_BACK": 1,  # its resolve writes the back layer (lib_store.wgsl)
+            # the back layer on a half grid (--back-resolution half): this pass finds
+            # it there; the peel pass reads it there (lib_back.wgsl)
+            "BACK_HALF": int(plan.back_half),
+            "HALF_GRID": int(plan.back_half),
         }
 
     def prepare(self, r, plan) -> None:
@@ -262,6 +267,10 @@ class BackComputePass(BackTrianglePass):
         size = 4 * (r.triangle_count + 1)
         if BACK_BIG_LIST.resource not in r.res or r.res.get(BACK_BIG_LIST.resource).size < size:
             r.res.buffer(BACK_BIG_LIST.resource, size, usage)
+
+    def grid(self, plan) -> tuple[int, int]:
+        """The grid this pass finds its layer on (its resolve's dispatch)."""
+        return plan.back_size
 
     def pipeline_key(self, plan) -> tuple:
         return (self.name, self.shader, tuple(sorted(self.defines(plan).items())))
@@ -304,7 +313,7 @@ class BackComputePass(BackTrianglePass):
                 else:
                     cp.dispatch_workgroups(BIG_GROUPS, 1, 1)
         cp.set_pipeline(pipelines[-1])
-        w, h = plan.render_size
+        w, h = self.grid(plan)
         cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8, 1)
         cp.end()
 
@@ -328,11 +337,16 @@ class PeelPass(BackComputePass):
         back_ids = BACK + ("tri_packed" if plan.storage == "packed" else "tri_id")
         out = self.front_reads(plan)
         out += [Binding(22, "back_position", "tex_float"), Binding(24, back_ids, "tex_uint")]
+        if plan.back_half:  # the back plane's checks: the texel's tag, the plane's depth
+            out += [Binding(20, "position", "tex_float"), Binding(23, "back_normal", "tex_float")]
         out += [*self.atomics(plan), BACK_BIG_LIST, Binding(53, "peel_tri_id", "store_r32uint")]
         return list({b.index: b for b in out}.values())
 
     def defines(self, plan):
-        return {**super().defines(plan), "PEEL": 1, "STORE_BACK": 0}
+        return {**super().defines(plan), "PEEL": 1, "STORE_BACK": 0, "HALF_GRID": 0}
+
+    def grid(self, plan) -> tuple[int, int]:
+        return plan.render_size  # the peel layer is per render pixel
 
 
 def solid_codes(r):
@@ -349,7 +363,8 @@ def back_atomics(r, plan, words) -> None:
     a resize and when a plan holds no pass that uses them (FramePlan.buffers)."""
     import wgpu
 
-    w, h = plan.render_size
+    # the back layer's grid, but the peel pass reuses them per render pixel
+    w, h = plan.render_size if plan.peel else plan.back_size
     usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
     for b in words:
         if b.resource not in r.res:

@@ -114,7 +114,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if VIEW_BACK_DEPTH
     // The back layer's view depth on the depth view's scale; red where the texel
     // has no back face of its closed mesh (open meshes, other objects behind).
+//!if BACK_HALF
+    let back = textureLoad(in_back_normal, gtexel >> vec2u(1u), 0);  // one per 2 x 2 block
+//!else
     let back = textureLoad(in_back_normal, gtexel, 0);
+//!endif
     let bv = depth_shade(back.w);
     color = select(select(vec3f(0.45, 0.1, 0.1), vec3f(bv), back.w > 0.0), background(texel) * 0.3, !covered);
 //!endif

@@ -35,15 +35,34 @@
 @group(0) @binding(40) var<storage, read_write> ps_back_key: array<atomic<u64>>;
 
 fn resolve_back(texel: vec2i, pixel: vec2u, front_id: u32) {
+//!if BACK_HALF
+    // one back face per 2 x 2 block, kept at its first pixel (triangle_pass.wgsl)
+    if (((pixel.x | pixel.y) & 1u) != 0u) {
+        return;
+    }
+    let cell = pixel >> vec2u(1u);
+    let key = atomicLoad(&ps_back_key[cell.y * ((ps_frame.size.x + 1u) / 2u) + cell.x]);
+//!else
     let key = atomicLoad(&ps_back_key[pixel.y * ps_frame.size.x + pixel.x]);
+//!endif
     let z = bitcast<f32>(u32(key >> 32u));
     var tri = ps_empty_tri();
     if (key != u64(0u) && front_id != 0u && ps_tri_solid[front_id - 1u] != 0u
         && z < textureLoad(ps_front_depth, texel, 0)) {
         tri = ps_mesh_triangle(~u32(key & u64(0xffffffffu)));
     }
+//!if BACK_HALF
+    ps_store_back_layer(vec2i(cell), pixel, tri);
+//!else
     ps_store_back_layer(texel, pixel, tri);
+//!endif
 }
+//!endif
+//!if BACK_HALF
+//!if !FUSED_BACK
+// Per triangle: 0 open mesh, else 2 (mesh + 1) + 1 if wound inward (solids.py).
+@group(0) @binding(5) var<storage, read> ps_tri_solid: array<u32>;
+//!endif
 //!endif
 
 @compute @workgroup_size(8, 8)
@@ -63,7 +82,14 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!else
     let stored = ps_load_triangle(texel);
 //!endif
-    let s = ps_surface(stored, gid.xy);
+    var s = ps_surface(stored, gid.xy);
+//!if BACK_HALF
+    // The texel's mesh tag (--back-resolution half, lib_back.wgsl): 1 + its closed
+    // mesh's code, 1 for an open mesh; covered texels keep w >= 1.
+    if (stored.id != 0u && s.position.w != 0.0) {
+        s.position.w = 1.0 + f32(ps_tri_solid[stored.id - 1u] >> 1u);
+    }
+//!endif
     textureStore(out_position, texel, s.position);
     textureStore(out_normal, texel, s.normal);
 //!if FUSED_BACK

@@ -129,7 +129,15 @@ fn keep_back_candidate(f: FsIn) {
         return;
     }
     let texel = vec2u(f.frag.xy);
+//!if BACK_HALF
+    // --back-resolution half: one back face per 2 x 2 block, at its first pixel
+    if (((texel.x | texel.y) & 1u) != 0u) {
+        return;
+    }
+    let i = (texel.y >> 1u) * ((ps_frame.size.x + 1u) / 2u) + (texel.x >> 1u);
+//!else
     let i = texel.y * ps_frame.size.x + texel.x;
+//!endif
     atomicMax(&ps_back_key[i], (u64(bitcast<u32>(f.frag.z)) << 32u) | u64(~t));
 }
 //!endif

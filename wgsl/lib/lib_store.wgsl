@@ -85,12 +85,19 @@ fn ps_store_back_triangle(texel: vec2i, tri: PsTri) -> PsTri {
 // The back layer at `texel` (render-grid `pixel`): `tri` (a mesh triangle, or the
 // empty one) stored, its id where the storage keeps it apart, and its plane from
 // the triangle as stored (lib_surface.wgsl), as the back surface pass computes it.
+// With BACK_HALF (one plane per 2 x 2 block, lib_back.wgsl) the plane's w is 1 +
+// its mesh's code (the caller's ps_tri_solid), which a texel's own must match.
 fn ps_store_back_layer(texel: vec2i, pixel: vec2u, tri: PsTri) {
     let stored = ps_store_back_triangle(texel, tri);
 //!if !STORAGE_PACKED
     textureStore(out_back_id, texel, vec4u(tri.id));
 //!endif
-    let plane = ps_surface(stored, pixel);
+    var plane = ps_surface(stored, pixel);
+//!if BACK_HALF
+    if (tri.id != 0u && plane.position.w != 0.0) {
+        plane.position.w = 1.0 + f32(ps_tri_solid[tri.id - 1u] >> 1u);
+    }
+//!endif
     textureStore(out_back_position, texel, plane.position);
     textureStore(out_back_normal, texel, plane.normal);
 }

@@ -283,7 +283,7 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
             var exit_front = false;
             var t_patch = PS_BIG;
 //!if LAYERS
-            let bp = textureLoad(in_back_position, cur, 0);
+            let bp = ps_back_point(cur);
             // The ray distances of the patch span where the ray is in front of the
             // surface somewhere (the solid test below leaves them out).
             var in_front_span = vec2f(PS_BIG);
@@ -366,7 +366,7 @@ fn ps_march_hiz(s: PsSegment, own_id: u32, r: f32, cap: u32, levels: u32) -> PsM
             // falloff none, and within 1e-3 with a falloff: t rounds differently).
             let outside = !(span.x == f && span.y == f_exit);  // past a centre line
             if (bp.w != 0.0 && (t_patch == PS_BIG || FALLOFF != 0u) && (outside || in_front_span.x == PS_BIG)) {
-                let bn = textureLoad(in_back_normal, cur, 0).xyz;
+                let bn = ps_back_normal(cur).xyz;
                 let inside = solid_inside(s, pt, bn, bp.xyz, f, f_exit, vec2f(cur) + 0.5);
                 var t_in = inside.x;
                 if (t_in >= in_front_span.x && t_in < in_front_span.y) {

@@ -52,14 +52,17 @@
 // triangle's, rounded or quantized). Stored as its id (+ 1): the march tests it
 // exactly, against the mesh, so a poor choice can only miss an occluder, never
 // add one.
-@group(0) @binding(22) var in_back_position: texture_2d<f32>;
+//! include "lib_back.wgsl"
+//!if BACK_HALF
+@group(0) @binding(20) var in_position: texture_2d<f32>;  // lib_back.wgsl's mesh check
+//!endif
 @group(0) @binding(24) var in_back_ids: texture_2d<u32>;
 @group(0) @binding(53) var out_peel_id: texture_storage_2d<r32uint, write>;
 
 // Where the pixel's solid ends along its centre ray, as a reverse-Z depth (smaller:
 // farther): the back plane's point projected, else the front layer's depth.
 fn solid_end(texel: vec2i) -> f32 {
-    let bp = textureLoad(in_back_position, texel, 0);
+    let bp = ps_back_point(texel);
     if (bp.w != 0.0) {
         let c = ps_frame.view_proj * vec4f(bp.xyz, 1.0);
         return c.z / c.w;
@@ -68,7 +71,7 @@ fn solid_end(texel: vec2i) -> f32 {
 }
 
 fn back_id(texel: vec2i) -> u32 {
-    let v = textureLoad(in_back_ids, texel, 0);
+    let v = textureLoad(in_back_ids, ps_back_texel(texel), 0);
 //!if STORAGE_PACKED
     return v.w;
 //!else
@@ -98,10 +101,38 @@ struct Walk {
     big: u32,  // BIG_LIST, BIG_SKIP or BIG_WALK
 }
 
-// Clip space -> (pixel x, pixel y, depth), y down as the raster's framebuffer.
+// The grid this pass finds its layer on: the render grid, or with HALF_GRID (the
+// back layer with --back-resolution half) one cell per 2 x 2 block of render
+// texels, tested at the centre of the block's first texel.
+fn grid_size() -> vec2u {
+//!if HALF_GRID
+    return (ps_frame.size + 1u) / 2u;
+//!else
+    return ps_frame.size;
+//!endif
+}
+
+// The render texel a grid cell is tested at (its block's first).
+fn grid_texel(cell: vec2i) -> vec2i {
+//!if HALF_GRID
+    return cell * 2;
+//!else
+    return cell;
+//!endif
+}
+
+// Clip space -> (x, y, depth) on the grid (render-grid pixels of ``size``, y down as
+// the raster's framebuffer; with HALF_GRID halved, so that cell x's centre x + 0.5
+// is render texel 2x's centre 2x + 0.5: an affine map, under which the edge
+// functions' signs and the interpolated depth stay as they were).
 fn to_pixel(c: vec4f, size: vec2f) -> vec3f {
     let ndc = c.xyz / c.w;
-    return vec3f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y, ndc.z);
+    let p = vec2f((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y);
+//!if HALF_GRID
+    return vec3f(p * 0.5 + 0.25, ndc.z);
+//!else
+    return vec3f(p, ndc.z);
+//!endif
 }
 
 // One triangle (all vertices in front of the near plane, given as to_pixel
@@ -109,7 +140,7 @@ fn to_pixel(c: vec4f, size: vec2f) -> vec3f {
 // counts for both triangles sharing it, so a closed mesh leaves no crack (the
 // raster's fill rule gives it to one; the depth test then keeps the nearer, as here).
 fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, phase: u32, walk: Walk) {
-    let size = vec2f(ps_frame.size);
+    let size = vec2f(grid_size());
     let area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
     // The raster's front_facing with y down; the layer keeps the mesh's back faces
     // in its own winding (the fragment stage's front_facing == flipped).
@@ -150,7 +181,7 @@ fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, pha
             }
             // Depth is affine in screen space (as the raster interpolates it).
             let z = (e0 * p0.z + e1 * p1.z + e2 * p2.z) * inv;
-            let texel = vec2i(x, y);
+            let texel = grid_texel(vec2i(x, y));
 //!if PEEL
             if (!(z >= 0.0 && z < solid_end(texel)) || t + 1u == ps_load_id(texel) || t + 1u == back_id(texel)) {
                 continue;
@@ -167,7 +198,7 @@ fn raster(p0: vec3f, p1: vec3f, p2: vec3f, t: u32, mesh: u32, flipped: bool, pha
                 continue;
             }
 //!endif
-            let i = u32(y) * ps_frame.size.x + u32(x);
+            let i = u32(y) * grid_size().x + u32(x);
 //!if ATOMIC64
             atomicMax(&ps_back_key[i], (u64(bitcast<u32>(z)) << 32u) | u64(~t));
 //!else
@@ -188,7 +219,7 @@ fn leave_to_big(t: u32, lo_px: vec2f, hi_px: vec2f, walk: Walk) -> bool {
     if (walk.big == BIG_WALK) {
         return false;
     }
-    let size = vec2f(ps_frame.size);
+    let size = vec2f(grid_size());
     let l = max(ceil(lo_px - 0.5), vec2f(0.0));
     let h = min(floor(hi_px - 0.5), size - 1.0);
     if (any(l > h) || (h.x - l.x + 1.0) * (h.y - l.y + 1.0) <= f32(BIG_PIXELS)) {
@@ -308,7 +339,7 @@ fn winner_big(@builtin(global_invocation_id) gid: vec3u, @builtin(num_workgroups
 
 @compute @workgroup_size(8, 8)
 fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_frame.size;
+    let size = grid_size();
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }
@@ -325,6 +356,6 @@ fn resolve_main(@builtin(global_invocation_id) gid: vec3u) {
     if (won != 0u) {
         tri = ps_mesh_triangle(~won);
     }
-    ps_store_back_layer(texel, gid.xy, tri);
+    ps_store_back_layer(texel, vec2u(grid_texel(texel)), tri);
 //!endif
 }

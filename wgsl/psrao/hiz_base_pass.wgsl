@@ -18,8 +18,7 @@
 //!if LAYERS
 // The back layer's planes: where a texel holds a solid, the ray may be inside it
 // anywhere down to the back face, so the far bound reaches the back plane.
-@group(0) @binding(22) var in_back_position: texture_2d<f32>;
-@group(0) @binding(23) var in_back_normal: texture_2d<f32>;
+//! include "lib_back.wgsl"
 //!endif
 //!if PEEL
 //! include "lib_mesh.wgsl"
@@ -110,9 +109,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         bounds.y = min(bounds.y, (1.0 / w_far) * (1.0 - PS_HIZ_MARGIN));
     }
 //!if LAYERS
-    let bp = textureLoad(in_back_position, texel, 0);
+    let bp = ps_back_point(texel);
     if (bp.w != 0.0) {
-        let bn = textureLoad(in_back_normal, texel, 0).xyz;
+        let bn = ps_back_normal(texel).xyz;
         bounds.y = min(bounds.y, ps_patch_bounds(texel, bn, dot(bn, bp.xyz)).y);
     }
 //!endif

@@ -5,9 +5,7 @@
 // pixel's ray: a ray point behind the front plane and in front of the back plane
 // is inside the object, so the direction is occluded.
 //! include "lib_ao.wgsl"
-
-@group(0) @binding(22) var in_back_position: texture_2d<f32>;
-@group(0) @binding(23) var in_back_normal: texture_2d<f32>;
+//! include "lib_back.wgsl"
 
 // Camera-relative point x lies inside texel t's solid when it is behind the
 // front plane of the texel's stored triangle v0 v1 v2 (ps_behind_front: the
@@ -26,11 +24,11 @@ fn ps_behind_front(x: vec3f, v0: vec3f, v1: vec3f, v2: vec3f) -> bool {
 
 // In front of texel t's back plane, where the texel has one.
 fn ps_inside_back(x: vec3f, t: vec2i) -> bool {
-    let bp = textureLoad(in_back_position, t, 0);
+    let bp = ps_back_point(t);
     if (bp.w == 0.0) {
         return false;  // no back face of the same closed mesh: no thickness known
     }
-    let bn = textureLoad(in_back_normal, t, 0).xyz;
+    let bn = ps_back_normal(t).xyz;
     return dot(bn, x - bp.xyz) > 0.0;
 }
 

@@ -68,9 +68,35 @@ def test_adaptive_runs_are_the_layered_twins_of_the_adaptive_grid():
             for st in steps
             for layers in (2, 3)
         }
+        # and the two-layer ones on half the back grid (--back-resolution half)
+        want |= {
+            (key + bench.HALF_SUFFIX, n, st, 2)
+            for key in full.adaptive_storages
+            if key in full.half_storages
+            for n in full.adaptive_samples
+            for st in steps
+        }
         assert got == want, march
     # the bunny's cheapest layered frames are 2 x 4: the grid reaches down to them
     assert min(full.adaptive_samples) == 2 and min(full.adaptive_steps) == 4
+
+
+def test_half_back_grid_runs_are_the_two_layer_twins_of_its_storages():
+    """--back-resolution half runs again every two-layer configuration of the grid's
+    half storages, both marches, under a label of their own within the two-layer family."""
+    full = bench.FULL
+    cfgs = bench.configs(full)
+    half = [c for c in cfgs if c.back_resolution == "half"]
+    assert half and all(c.layers == 2 and c.label.endswith(bench.HALF_SUFFIX) for c in half)
+    assert {c.march for c in half} == set(full.marches)
+    two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full"]
+    twins = [c for c in two if c.label.split("/")[-1] in full.half_storages]
+    assert sorted(map(repr, (replace(c, back_resolution="half") for c in twins))) == sorted(
+        map(repr, half)
+    )
+    assert all(c.back_resolution_column == "half" for c in half)
+    assert {c.back_resolution_column for c in cfgs if c.layers == 1} == {""}
+    assert all(c.label.startswith(("psrao+back/", "psrao-h+back/")) for c in half)
 
 
 def test_configs_run_interleaved_so_drift_falls_on_every_method():
@@ -110,7 +136,7 @@ def test_march_is_a_grid_dimension(grid):
         else:
             assert c.label.startswith(f"psrao-h{back}/") and c.steps in g.caps
     # the back layer: both marches again over the back storages
-    two = [c for c in cfgs if c.layers == 2]
+    two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full"]
     assert {c.march for c in two} == set(bench.MARCHES)
     assert {c.label.split("/")[1] for c in two} == set(g.back_storages)
     # and the peel layer: both marches over the peel storages
@@ -131,7 +157,7 @@ def test_march_is_a_grid_dimension(grid):
     # --marches linear drops the hierarchical runs everywhere
     lin = replace(g, marches=("linear",))
     assert not [c for c in bench.configs(lin) + bench.density_configs(lin) if c.march != "linear"]
-    hier2 = [c for c in two if c.march == "hierarchical"]
+    hier2 = [c for c in cfgs if c.layers == 2 and c.march == "hierarchical"]  # both grids
     hier3 = [c for c in three if c.march == "hierarchical"]
     assert len(bench.configs(lin)) == len(cfgs) - len(hier) - len(hier2) - len(hier3)
 
@@ -607,11 +633,15 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert "## What the guard band and the layers behind the front cost" in table
     # issue 11's check on thin: two layers no worse than one by more than 0.002
     halo = checks["layers"]["thin_no_halo"]
+
     # each run against its one-layer twin: the same configuration and blur half-width
+    # (a run on half the back grid too)
+    def twin_of(method):
+        return method.replace("+back/", "/").removesuffix(bench.HALF_SUFFIX)
+
     key = {(r["method"], r["samples"], r["steps"], r["blur_radius"]): r["mae"] for r in runs}
     diffs = [
-        r["mae"]
-        - key[(r["method"].replace("+back/", "/"), r["samples"], r["steps"], r["blur_radius"])]
+        r["mae"] - key[(twin_of(r["method"]), r["samples"], r["steps"], r["blur_radius"])]
         for r in runs
         if "+back/" in r["method"] and not r["adaptive"]  # adaptive: no one-layer twin
     ]

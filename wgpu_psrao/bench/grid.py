@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..settings import HIERARCHICAL_CAP
 
@@ -28,6 +28,9 @@ BACK_SUFFIX = "+back"
 #: and with the peel layer too (``--layers 3``): ``psrao+peel/packed32``, ``psrao-h+peel/...``
 PEEL_SUFFIX = "+peel"
 LAYER_SUFFIX = {1: "", 2: BACK_SUFFIX, 3: PEEL_SUFFIX}
+#: and with the back layer on half the grid (``--back-resolution half``), after the
+#: storage: ``psrao+back/packed32-half`` (one of the two-layer family's labels)
+HALF_SUFFIX = "-half"
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,10 @@ class Grid:
     # bunny's cheapest two-layer frames are 2x4 and 4x4 (192x144, in turn: float 4x4
     # AO 10.5 ms MAE 0.0099, 8x4 adaptive 10.5 ms 0.0089, packed32 4x4 adaptive 7.7 ms 0.0104)
     adaptive_storages: tuple[str, ...] = ("float", "packed32")
+    # psrao with two layers again with the back layer on half the grid
+    # (--back-resolution half), both marches and their --adaptive twins, over these
+    # storages (labels ``psrao+back/packed32-half``, ``psrao-h+back/packed32-half``)
+    half_storages: tuple[str, ...] = ("packed32",)
     adaptive_samples: tuple[int, ...] = (2, 4, 8, 16, 32, 64)
     adaptive_steps: tuple[int, ...] = (4, 16, 32)
     adaptive_caps: tuple[int, ...] = (64, 256)
@@ -191,15 +198,22 @@ class Config:
     march: str = "linear"  # psrao's march; the peers do not march
     layers: int = 1  # psrao's scene layers (2: the back layer, 3: and the peel layer)
     adaptive: bool = False  # psrao's --adaptive (part of the configuration, not the label)
+    back_resolution: str = "full"  # psrao's back layer grid (--back-resolution)
 
     @property
     def label(self) -> str:
         if self.method != "psrao":
             return self.method
         prefix = MARCH_PREFIX[self.march] + LAYER_SUFFIX[self.layers]
+        half = HALF_SUFFIX if self.back_resolution == "half" else ""
         if self.storage == "packed":
-            return f"{prefix}/packed{sum(self.bits)}"
-        return f"{prefix}/{self.storage}"
+            return f"{prefix}/packed{sum(self.bits)}{half}"
+        return f"{prefix}/{self.storage}{half}"
+
+    @property
+    def back_resolution_column(self) -> str:
+        """runs.csv ``back_resolution``: the layered runs' back grid, else empty."""
+        return self.back_resolution if self.method == "psrao" and self.layers >= 2 else ""
 
     @property
     def march_column(self) -> str:
@@ -273,15 +287,17 @@ def configs(grid: Grid) -> list[Config]:
             adaptive_steps = grid.adaptive_caps if march == "hierarchical" else grid.adaptive_steps
             for key in storages:
                 storage, bits = storage_of(key)
-                for samples in grid.samples:
-                    for st in steps:
-                        out.append(Config(method, storage, bits, samples, st, march, layers))
-                        if (
-                            layers >= 2
-                            and key in grid.adaptive_storages
-                            and samples in grid.adaptive_samples
-                            and st in adaptive_steps
-                        ):
-                            cfg = Config(method, storage, bits, samples, st, march, layers, True)
-                            out.append(cfg)
+                grids = ["full"] + ["half"] * (layers == 2 and key in grid.half_storages)
+                for res in grids:
+                    for samples in grid.samples:
+                        for st in steps:
+                            cfg = Config(method, storage, bits, samples, st, march, layers)
+                            out.append(replace(cfg, back_resolution=res))
+                            if (
+                                layers >= 2
+                                and key in grid.adaptive_storages
+                                and samples in grid.adaptive_samples
+                                and st in adaptive_steps
+                            ):
+                                out.append(replace(cfg, adaptive=True, back_resolution=res))
     return interleaved(out)

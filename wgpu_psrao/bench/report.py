@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..settings import Settings
-from .grid import BACK_SUFFIX, MARCH_PREFIX, PEEL_SUFFIX
+from .grid import BACK_SUFFIX, HALF_SUFFIX, MARCH_PREFIX, PEEL_SUFFIX
 
 THRESHOLDS = (0.05, 0.02)
 
@@ -28,6 +28,7 @@ CSV_FIELDS = [
     "march",
     "layers",
     "adaptive",
+    "back_resolution",
     "samples",
     "steps",
     "blur_radius",
@@ -152,7 +153,7 @@ POOLED_PASSES = ("triangle_ms", "surface_ms", "back_ms", "hiz_ms")
 #: what makes two runs.csv rows one configuration (its blur variants share its passes)
 CONFIG_KEY = (
     "scene", "width", "height", "method", "storage", "bits", "march", "layers",
-    "adaptive", "samples", "steps",
+    "adaptive", "back_resolution", "samples", "steps",
 )  # fmt: skip
 
 
@@ -163,7 +164,8 @@ def pool_key(row: dict, field: str) -> tuple:
     itself; the pyramid also the march."""
     key = (row["scene"], row["width"], row["height"], row.get("guard_band", ""))
     if is_ours(row["method"]):
-        key += ("psrao", row["storage"], row["bits"], row["layers"])
+        # the back layer's grid (--back-resolution; "" in runs before it) changes it too
+        key += ("psrao", row["storage"], row["bits"], row["layers"], row.get("back_resolution", ""))
     else:
         key += (row["method"],)
     return key + ((row["march"],) if field == "hiz_ms" else ())
@@ -564,7 +566,9 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
     single = {(r["method"], describe(r)): r for r in sel}
     pairs = []
     for r in two(sel):
-        one = single.get((r["method"].replace(BACK_SUFFIX + "/", "/"), describe(r)))
+        # the twin of either back grid (a -half label's too: no halo on half the grid)
+        twin = r["method"].replace(BACK_SUFFIX + "/", "/").removesuffix(HALF_SUFFIX)
+        one = single.get((twin, describe(r)))
         if one:
             pairs.append((r["mae"] - one["mae"], r, one))
     if pairs:

@@ -109,6 +109,7 @@ def settings_of(base, cfg: Config, width: int, height: int):
         march=cfg.march,
         layers=cfg.layers,
         adaptive=cfg.adaptive,
+        back_resolution=cfg.back_resolution,
     )
 
 
@@ -200,6 +201,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "march": cfg.march_column,
         "layers": cfg.layers if cfg.method == "psrao" else "",
         "adaptive": 1 if cfg.adaptive else "",
+        "back_resolution": cfg.back_resolution_column,
         "samples": cfg.samples,
         "steps": cfg.steps if uses_steps(cfg.method) else "",
         "blur_radius": settings.blur_radius if blurred else "",
@@ -338,12 +340,14 @@ def run_scene(name, grid: Grid, report: Report, bar, done: list, total: int, log
             report.layer_rows += hidden_geometry_costs(renderer, base, grid, name, w, h)
 
 
-# what the hidden-geometry additions cost per scene: (label, layers, guard band)
+# what the hidden-geometry additions cost per scene: (label, layers, guard band, the
+# back layer's grid: --back-resolution)
 HIDDEN_VARIANTS = (
-    ("one layer, no guard band", 1, 0),
-    ("one layer", 1, -1),
-    ("two layers", 2, -1),
-    ("three layers", 3, -1),
+    ("one layer, no guard band", 1, 0, "full"),
+    ("one layer", 1, -1, "full"),
+    ("two layers", 2, -1, "full"),
+    ("two layers, back layer on half the grid", 2, -1, "half"),
+    ("three layers", 3, -1, "full"),
 )
 
 
@@ -369,8 +373,9 @@ def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int
             march="linear",
             layers=layers,
             guard_band=guard,
+            back_resolution=grid_of_back,
         )
-        for _, layers, guard in HIDDEN_VARIANTS
+        for _, layers, guard, grid_of_back in HIDDEN_VARIANTS
     ]
     times: list[dict[str, list[float]]] = [{} for _ in HIDDEN_VARIANTS]
     memory = [0] * len(HIDDEN_VARIANTS)
@@ -381,7 +386,7 @@ def hidden_geometry_costs(renderer, base, grid: Grid, scene: str, w: int, h: int
                 times[k].setdefault(key, []).append(got[key])
             memory[k] = renderer.res.total_bytes()
     out = []
-    for k, (label, _, _) in enumerate(HIDDEN_VARIANTS):
+    for k, (label, *_) in enumerate(HIDDEN_VARIANTS):
         plan = renderer.plan(settings[k], ("ao",))
         row = {
             "scene": scene,

@@ -292,12 +292,13 @@ def configs(grid: Grid) -> list[Config]:
                     for samples in grid.samples:
                         for st in steps:
                             cfg = Config(method, storage, bits, samples, st, march, layers)
-                            out.append(replace(cfg, back_resolution=res))
+                            cfg = replace(cfg, back_resolution=res)
+                            out.append(cfg)
                             if (
                                 layers >= 2
                                 and key in grid.adaptive_storages
                                 and samples in grid.adaptive_samples
                                 and st in adaptive_steps
                             ):
-                                out.append(replace(cfg, adaptive=True, back_resolution=res))
+                                out.append(replace(cfg, adaptive=True))
     return interleaved(out)

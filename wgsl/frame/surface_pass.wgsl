@@ -41,7 +41,7 @@ fn resolve_back(texel: vec2i, pixel: vec2u, front_id: u32) {
         return;
     }
     let cell = pixel >> vec2u(1u);
-    let key = atomicLoad(&ps_back_key[cell.y * ((ps_frame.size.x + 1u) / 2u) + cell.x]);
+    let key = atomicLoad(&ps_back_key[cell.y * ps_half_grid_size().x + cell.x]);
 //!else
     let key = atomicLoad(&ps_back_key[pixel.y * ps_frame.size.x + pixel.x]);
 //!endif
@@ -87,7 +87,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     // The texel's mesh tag (--back-resolution half, lib_back.wgsl): 1 + its closed
     // mesh's code, 1 for an open mesh; covered texels keep w >= 1.
     if (stored.id != 0u && s.position.w != 0.0) {
-        s.position.w = 1.0 + f32(ps_tri_solid[stored.id - 1u] >> 1u);
+        s.position.w = ps_mesh_tag(stored.id);
     }
 //!endif
     textureStore(out_position, texel, s.position);

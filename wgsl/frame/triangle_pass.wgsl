@@ -134,7 +134,7 @@ fn keep_back_candidate(f: FsIn) {
     if (((texel.x | texel.y) & 1u) != 0u) {
         return;
     }
-    let i = (texel.y >> 1u) * ((ps_frame.size.x + 1u) / 2u) + (texel.x >> 1u);
+    let i = (texel.y >> 1u) * ps_half_grid_size().x + (texel.x >> 1u);
 //!else
     let i = texel.y * ps_frame.size.x + texel.x;
 //!endif

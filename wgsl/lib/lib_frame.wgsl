@@ -22,6 +22,13 @@ fn ps_image_size() -> vec2u {
     return ps_frame.size - 2u * vec2u(ps_frame.guard);
 }
 
+// The back layer's grid with --back-resolution half: one cell per 2 x 2 block of
+// the render grid (frame.FramePlan.back_size); the back passes' per-pixel words
+// and the back layer's textures are on it.
+fn ps_half_grid_size() -> vec2u {
+    return (ps_frame.size + 1u) / 2u;
+}
+
 // Secondary-ray origin offset along the normal at camera-relative point p: the
 // error bound of the stored geometry (self_offset, from the CPU: quantization
 // and float32 rounding of the scene) plus float32 rounding at |p| (a few ulp).

@@ -95,7 +95,7 @@ fn ps_store_back_layer(texel: vec2i, pixel: vec2u, tri: PsTri) {
     var plane = ps_surface(stored, pixel);
 //!if BACK_HALF
     if (tri.id != 0u && plane.position.w != 0.0) {
-        plane.position.w = 1.0 + f32(ps_tri_solid[tri.id - 1u] >> 1u);
+        plane.position.w = ps_mesh_tag(tri.id);
     }
 //!endif
     textureStore(out_back_position, texel, plane.position);

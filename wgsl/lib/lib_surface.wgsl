@@ -9,6 +9,15 @@
 //! include "lib_intersect.wgsl"
 //! include "lib_mesh.wgsl"
 
+//!if BACK_HALF
+// A texel's mesh tag with --back-resolution half, in position.w and the back
+// plane's w (lib_back.wgsl compares them): 1 + the closed-mesh code of triangle
+// id (the including pass's ps_tri_solid; 1 for an open mesh).
+fn ps_mesh_tag(id: u32) -> f32 {
+    return 1.0 + f32(ps_tri_solid[id - 1u] >> 1u);
+}
+//!endif
+
 struct PsSurface {
     position: vec4f,  // w = 1: the pixel centre sees geometry
     normal: vec4f,  // w = view depth (distance along the forward axis)

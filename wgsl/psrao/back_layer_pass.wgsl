@@ -106,7 +106,7 @@ struct Walk {
 // texels, tested at the centre of the block's first texel.
 fn grid_size() -> vec2u {
 //!if HALF_GRID
-    return (ps_frame.size + 1u) / 2u;
+    return ps_half_grid_size();
 //!else
     return ps_frame.size;
 //!endif

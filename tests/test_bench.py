@@ -130,13 +130,21 @@ def test_march_is_a_grid_dimension(grid):
         back = {1: "", 2: "+back", 3: "+peel"}[c.layers]
         if c.method != "psrao":
             assert c.march == "linear" and c.march_column == "" and "/" not in c.label
-            assert c.layers == 1
+            # the peers that read the back layer run again with it: vbao+back
+            assert c.layers == 1 or (c.method in g.layered_peers and c.layers == 2)
+            assert c.label == c.method + back
         elif c.march == "linear":
             assert c.label.startswith(f"psrao{back}/") and c.steps in g.steps
         else:
             assert c.label.startswith(f"psrao-h{back}/") and c.steps in g.caps
+    # vbao+back: every configuration of vbao again, on the full back grid
+    vb = [c for c in cfgs if c.method == "vbao"]
+    assert {(c.samples, c.steps) for c in vb if c.layers == 2} == {
+        (c.samples, c.steps) for c in vb if c.layers == 1
+    }
+    assert {c.back_resolution_column for c in vb} == {"", "full"}
     # the back layer: both marches again over the back storages
-    two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full"]
+    two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full" and c.method == "psrao"]
     assert {c.march for c in two} == set(bench.MARCHES)
     assert {c.label.split("/")[1] for c in two} == set(g.back_storages)
     # and the peel layer: both marches over the peel storages
@@ -473,8 +481,10 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         want = {"psrao/": "linear", "psrao-h/": "hierarchical"}.get(family, "")
         assert r["march"] == want, r
         # and the layers column the back layer's suffix
-        layers = "3" if "+peel/" in r["method"] else "2" if "+back/" in r["method"] else "1"
-        assert r["layers"] == ("" if not want else layers), r
+        layers = "3" if "+peel/" in r["method"] else "2" if "+back" in r["method"] else "1"
+        # a peer's layer count only where it reads the back layer (vbao+back)
+        assert r["layers"] == ("" if not want and layers == "1" else layers), r
+        assert r["back_resolution"] == ("" if layers == "1" else r["back_resolution"] or "?"), r
     hier = [r for r in rows if r["march"] == "hierarchical"]
     assert hier and {int(r["steps"]) for r in hier} == set(grid.caps)
 

@@ -189,7 +189,7 @@ def test_culled_back_pass_stores_what_the_unculled_one_does(flip, monkeypatch):
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
 
 
-def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
+def test_the_frame_holds_the_back_layer_only_where_two_layers_are_read():
     scene = load_scene()
     s = scene.render_settings().replace(width=40, height=30, samples=2, storage="packed")
     r = Renderer(scene, s)
@@ -212,6 +212,9 @@ def test_the_frame_holds_the_back_layer_only_for_psrao_with_two_layers():
     assert not {"back_key", "back_depth_bits", "back_winner", "back_big"} & set(r.res.items)
     f = r.render(settings=s.replace(layers=2, method="gtao"), outputs=("ao",))
     assert "back" not in f.passes and "back_tri_packed" not in r.res
+    # vbao reads the back layer (its samples' thickness): the back pass runs again
+    f = r.render(settings=s.replace(layers=2, method="vbao", back_pass="compute"), outputs=("ao",))
+    assert f.passes[:2] == ["back", "ao"] and layer <= set(r.res.items)
     r.render(settings=s.replace(layers=2, view="back_depth"), outputs=("image",))
     img = r.image()
     assert img[..., 0].std() > 5  # depth shading, not one colour
@@ -550,3 +553,45 @@ def test_fused_back_pass_runs_with_the_front_pass_that_kept_it():
     f = r.render(settings=s.replace(layers=3), outputs=("ao",))
     assert f.passes[:2] == ["triangle", "surface"]
     assert np.array_equal(r.read_texture("back_tri_packed"), want)
+
+
+# ------------------------------------------------------ vbao with the back layer
+def test_vbao_with_the_back_layer_sees_the_solids_thickness():
+    # vbao's constant thickness lets light through behind a solid thicker than it:
+    # the floor under the ball is too open. With --layers 2 a sample's interval
+    # reaches the back face behind it (vbao_pass.wgsl, vb_layer_back).
+    base = Settings(
+        width=96, height=72, samples=16, steps=16, radius=0.6, storage="triangle-id", blur=False
+    )
+    base = base.replace(method="vbao")
+    err = errors(ball_on_floor(), base, {1: dict(layers=1), 2: dict(layers=2)})
+    (mae1, bias1), (mae2, bias2) = err[1], err[2]
+    # measured (96x72, 16 x 16, thickness 0.15, Embree 256 rays): MAE 0.0215 -> 0.0115,
+    # bias +0.0199 -> +0.0091 (psrao, two layers, float, 32 x 16: 0.0094, -0.0003)
+    assert bias1 > 0.01, err  # one layer: too open under and beside the solids
+    assert mae2 < 0.8 * mae1 and bias2 < 0.6 * bias1, err
+
+
+def test_vbao_with_the_back_layer_keeps_the_thin_pole_open_and_its_ao_finite():
+    # the pole is thinner than the thickness, which stays vbao's floor: no halo
+    # comes back (64x48, 16 x 16: MAE 0.0079 with either), and no sample's back
+    # plane (grazing ones included) makes a NaN
+    scene = load_scene(scene_path("thin"))
+    base = scene.render_settings().replace(
+        width=64, height=48, samples=16, steps=16, storage="triangle-id", blur=False
+    )
+    base = base.replace(method="vbao")
+    err = errors(scene, base, {1: dict(layers=1), 2: dict(layers=2)})
+    assert abs(err[2][0] - err[1][0]) <= 0.002 and abs(err[2][1]) < 0.01, err
+    for name in ("default", "thin", "bunny"):
+        if name == "bunny" and not scene_path(name).exists():
+            continue
+        sc = load_scene(scene_path(name))
+        s = sc.render_settings().replace(
+            width=48, height=36, method="vbao", layers=2, samples=4, steps=8, blur=False
+        )
+        r = Renderer(sc, s)
+        f = r.render(outputs=("ao", "surface"))
+        assert f.plan.back and "back_position" in r.res.items
+        ao = r.ao()
+        assert np.all(np.isfinite(ao)) and ao.min() >= 0.0 and ao.max() <= 1.0, name

@@ -120,8 +120,9 @@ class FramePlan:
 
     @property
     def back(self) -> bool:
-        """The frame holds the back layer: psrao with two layers reads it."""
-        return self.ao and self.method == "psrao" and self.layers >= 2
+        """The frame holds the back layer: psrao with two layers reads it, and vbao
+        takes its taps' thickness from it."""
+        return self.ao and self.method in ("psrao", "vbao") and self.layers >= 2
 
     @property
     def fused_back(self) -> bool:
@@ -250,7 +251,7 @@ def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
 # it (the first is what the GUI switches to when the view is chosen), and what it shows
 VIEW_NEEDS = {
     "iterations": {"method": ("psrao",), "march": ("hierarchical",)},
-    "back_depth": {"method": ("psrao",), "layers": (2, 3)},
+    "back_depth": {"method": ("psrao", "vbao"), "layers": (2, 3)},
     "peel_depth": {"method": ("psrao",), "layers": (3,)},
 }
 VIEW_SHOWS = {

@@ -160,7 +160,8 @@ class Settings:
         "back face behind it where both belong to one closed mesh, so each texel holds the "
         "solid between them and a ray that enters it is occluded; 3 adds "
         "the nearest triangle of any mesh behind that solid, tested exactly where a ray "
-        "passes behind it (docs/march.md)",
+        "passes behind it (docs/march.md); vbao with 2 or 3 reads the back layer: a "
+        "sample's solid reaches its back face where that lies farther than the thickness",
     )
     back_pass: str = setting(
         "auto",

@@ -59,6 +59,9 @@ class Grid:
     # (--back-resolution half), both marches and their --adaptive twins, over these
     # storages (labels ``psrao+back/packed32-half``, ``psrao-h+back/packed32-half``)
     half_storages: tuple[str, ...] = ("packed32",)
+    # the peers run again with the back layer (--layers 2) where they read it: vbao
+    # takes its samples' thickness from it (label ``vbao+back``, vbao_pass.wgsl)
+    layered_peers: tuple[str, ...] = ("vbao",)
     adaptive_samples: tuple[int, ...] = (2, 4, 8, 16, 32, 64)
     adaptive_steps: tuple[int, ...] = (4, 16, 32)
     adaptive_caps: tuple[int, ...] = (64, 256)
@@ -203,7 +206,7 @@ class Config:
     @property
     def label(self) -> str:
         if self.method != "psrao":
-            return self.method
+            return self.method + (BACK_SUFFIX if self.layers >= 2 else "")
         prefix = MARCH_PREFIX[self.march] + LAYER_SUFFIX[self.layers]
         half = HALF_SUFFIX if self.back_resolution == "half" else ""
         if self.storage == "packed":
@@ -213,7 +216,7 @@ class Config:
     @property
     def back_resolution_column(self) -> str:
         """runs.csv ``back_resolution``: the layered runs' back grid, else empty."""
-        return self.back_resolution if self.method == "psrao" and self.layers >= 2 else ""
+        return self.back_resolution if self.layers >= 2 else ""
 
     @property
     def march_column(self) -> str:
@@ -283,6 +286,8 @@ def configs(grid: Grid) -> list[Config]:
             # exact G-buffer at the cheapest storage
             steps = grid.steps if uses_steps(method) else (grid.steps[0],)
             plans = [("linear", ("triangle-id",), steps, 1)]
+            if method in grid.layered_peers:
+                plans.append(("linear", ("triangle-id",), steps, 2))
         for march, storages, steps, layers in plans:
             adaptive_steps = grid.adaptive_caps if march == "hierarchical" else grid.adaptive_steps
             for key in storages:

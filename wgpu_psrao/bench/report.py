@@ -104,6 +104,7 @@ PEER_NAMES = {
     "hbao": "HBAO",
     "gtao": "GTAO",
     "vbao": "VBAO",
+    "vbao+back": "VBAO with the back layer",
     "alchemy": "Alchemy",
     "rtao": "RTAO",
 }
@@ -598,7 +599,7 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
     for scene in ("open", "bunny"):
         sel = by_scene.get(scene, [])
         ours = two(sel)
-        for peer in ("gtao", "vbao"):
+        for peer in ("gtao", "vbao", "vbao+back"):
             pr = [r for r in sel if r["method"] == peer]
             if ours and pr:
                 out.setdefault("fronts", {}).setdefault(scene, {})[peer] = front_check(ours, pr)

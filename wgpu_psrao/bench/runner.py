@@ -199,7 +199,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "storage": cfg.storage,
         "bits": sum(cfg.bits) if cfg.storage == "packed" else "",
         "march": cfg.march_column,
-        "layers": cfg.layers if cfg.method == "psrao" else "",
+        "layers": cfg.layers if cfg.method == "psrao" or cfg.layers >= 2 else "",
         "adaptive": 1 if cfg.adaptive else "",
         "back_resolution": cfg.back_resolution_column,
         "samples": cfg.samples,

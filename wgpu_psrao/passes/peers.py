@@ -85,9 +85,18 @@ class GtaoPass(ScreenSpacePass):
 
 
 class VbaoPass(ScreenSpacePass):
-    """GTAO with a visibility bitmask and a constant thickness (Therrien et al. 2023)."""
+    """GTAO with a visibility bitmask and a constant thickness (Therrien et al. 2023);
+    with --layers 2 a sample's thickness reaches the back layer's face behind it."""
 
     shader = "vbao_pass.wgsl"
+
+    def bindings(self, plan):
+        from .occlusion import BACK_BINDINGS
+
+        return [*GBUFFER_BINDINGS, *(BACK_BINDINGS if plan.back else [])]
+
+    def defines(self, plan):
+        return {"LAYERS": int(plan.back), "BACK_HALF": int(plan.back and plan.back_half)}
 
 
 class AlchemyPass(ScreenSpacePass):

@@ -32,6 +32,41 @@
 // weight, as GTAO lerps its horizon. Samples are exact G-buffer points on the
 // stored triangle's plane (ps_ss_surface_point).
 //! include "lib_screen.wgsl"
+//!if LAYERS
+//! include "lib_back.wgsl"
+
+// With --layers 2 a sample's back horizon comes from the back layer where its
+// texel holds a solid (lib_back.wgsl): the back plane where the eye ray through
+// the sample leaves the solid, as a deep G-buffer gives screen-space AO its
+// second layer (Mara, McGuire, Nowrouzezahrai, Luebke 2016, "Deep G-Buffers for
+// Stable Global Illumination Approximation"; Bavoil and Sainz 2009, multi-layer
+// SSAO). It replaces the constant-thickness point only where it lies farther
+// behind the sample than T: T also stands in for the gaps between sparse
+// samples, and a thinner real solid (the pole of `thin`) would let light through
+// them (thin 4 x 16: MAE 0.0064 with T as the floor, 0.0073 without it).
+// Arguments and result relative to the shading point p; `back_t` is the
+// constant-thickness point.
+fn vb_layer_back(at: vec2i, front: vec3f, p: vec3f, back_t: vec3f) -> vec3f {
+    let bp = ps_back_point(at);
+    if (bp.w == 0.0) {
+        return back_t;  // no solid at the sample's texel (an open mesh, no back face)
+    }
+    let bn = ps_back_normal(at).xyz;
+    let eye_ray = front + p;  // the sample, camera-relative: the eye is the origin
+    let den = dot(bn, eye_ray);
+    // the back plane along the eye ray at s times the sample's distance: s >= 1
+    // (behind the sample), at most 1e4 (a grazing plane: in angle that is the
+    // eye ray's own direction, GTAO's infinitely thick horizon), finite always
+    var s = 1.0;
+    if (abs(den) > 1e-20) {
+        s = clamp(dot(bn, bp.xyz) / den, 1.0, 1e4);
+    }
+    if ((s - 1.0) * length(eye_ray) > ps_frame.thickness) {
+        return eye_ray * s - p;
+    }
+    return back_t;
+}
+//!endif
 
 const VB_SECTORS: u32 = 32u;
 
@@ -109,7 +144,10 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 if (!(dist > 0.0) || !(wgt > 0.0)) {
                     continue;
                 }
-                let back = front - v * thickness;
+                var back = front - v * thickness;
+//!if LAYERS
+                back = vb_layer_back(vec2i(floor(centre + sgn * off * omega)), front, p, back);
+//!endif
                 let low = select(low_neg, low_pos, positive);
                 let cf = mix(low, dot(front / dist, v), wgt);
                 let cb = mix(low, dot(normalize(back), v), wgt);

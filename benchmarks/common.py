@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 from wgpu_psrao import Renderer, load_scene
 from wgpu_psrao.bench import scene_path
 from wgpu_psrao.bench.runner import errors, reference, timed_frames
-from wgpu_psrao.bench.scenes import BUNNY
+from wgpu_psrao.bench.scenes import BUNNY, BUNNY_SKIPPED
 from wgpu_psrao.errors import PsraoError, culprit
 
 
@@ -48,8 +48,13 @@ def exits_on_error(script: str, body: Callable[[], object]) -> int:
 
 
 def scene_names(raw: str) -> list[str]:
-    """The comma-separated scene names, without the bunny where its mesh is missing."""
-    return [s for s in raw.split(",") if s != "bunny" or BUNNY.exists()]
+    """The comma-separated scene names, without the bunny where its mesh is missing
+    (said on stderr: a table without the scene asked for is not an answer)."""
+    names = raw.split(",")
+    if "bunny" in names and not BUNNY.exists():
+        print(BUNNY_SKIPPED, file=sys.stderr)
+        names = [s for s in names if s != "bunny"]
+    return names
 
 
 def scenes_with_reference(names: list[str], width: int, height: int, rays: int) -> Iterator:

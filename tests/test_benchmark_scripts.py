@@ -38,3 +38,17 @@ def test_bad_flag_is_one_line_and_exit_2(script, args, flag):
     assert len(lines) == 1 and lines[0].startswith(f"{script}: error:"), proc.stderr
     assert flag in lines[0]
     assert proc.stdout == ""  # nothing measured, no table begun
+
+
+def test_missing_bunny_is_said_not_dropped_silently(monkeypatch, capsys, tmp_path):
+    # in_turn.py --scenes bunny printed an empty table where the mesh was missing
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    import common
+
+    monkeypatch.setattr(common, "BUNNY", tmp_path / "no_bunny.obj")
+    assert common.scene_names("default,bunny") == ["default"]
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("scene bunny skipped:")
+    assert "glmark2-data" in err[0]
+    assert common.scene_names("default,thin") == ["default", "thin"]
+    assert capsys.readouterr().err == ""

@@ -24,7 +24,7 @@ from .runner import (
     run_triangle_sweep,
     triangle_methods,
 )
-from .scenes import BUNNY
+from .scenes import BUNNY, BUNNY_SKIPPED
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -166,12 +166,8 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
     scenes = []
     for s in grid.scenes:
         if s == "bunny" and not BUNNY.exists():
-            msg = (
-                f"scene bunny skipped: {BUNNY} not installed (Debian package glmark2-data; "
-                "./dev.sh psrao bench installs it where apt is usable)"
-            )
-            report.notices.append(msg)
-            log(msg)
+            report.notices.append(BUNNY_SKIPPED)
+            log(BUNNY_SKIPPED)
             continue
         scenes.append(s)
     n_cfg = len(configs(grid)) * len(grid.resolutions) * len(scenes)

@@ -10,6 +10,11 @@ from pathlib import Path
 import numpy as np
 
 BUNNY = Path("/usr/share/glmark2/models/bunny.obj")
+#: what the bench and the benchmark scripts say where the bunny's mesh is missing
+BUNNY_SKIPPED = (
+    f"scene bunny skipped: {BUNNY} not installed (Debian package glmark2-data; "
+    "./dev.sh psrao bench installs it where apt is usable)"
+)
 
 #: the density sweep's bowl: unit radius, AO radius larger than its diameter, so every
 #: occluder of every point is inside the ray length and on screen

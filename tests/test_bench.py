@@ -221,7 +221,7 @@ def _rows(ours: list[tuple[float, float]], peer: list[tuple[float, float]]):
 def test_front_check_finds_the_budgets_where_psrao_is_above():
     ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(2.0, 0.06), (4.0, 0.055), (9.0, 0.015)])
     c = bench.front_check(ours, peer)
-    assert c["verdict"] == bench.report.EVERY_BUDGET and c["budgets"] == 4 and not c["above"]
+    assert c["verdict"] == bench.checks.EVERY_BUDGET and c["budgets"] == 4 and not c["above"]
     # a peer run cheaper than all of ours: above at that budget
     ours, peer = _rows([(2.0, 0.05), (5.0, 0.01)], [(1.0, 0.2), (4.0, 0.06)])
     c = bench.front_check(ours, peer)
@@ -254,9 +254,9 @@ def test_front_check_gives_the_first_passes_beside_the_peers_cheapest_frame():
     )
     # a pyramid counts: it runs before the first direction too
     ours[0]["hiz_ms"] = 1.5
-    assert bench.report.first_passes_ms(ours) == 8.5
+    assert bench.checks.first_passes_ms(ours) == 8.5
     # rows without pass times (older unit rows) keep the short reading
-    assert bench.report.first_passes_ms([{"sum_pass_ms": 1.0}]) is None
+    assert bench.checks.first_passes_ms([{"sum_pass_ms": 1.0}]) is None
 
 
 def test_front_check_reads_its_budgets_against_the_rounds_spread():
@@ -357,7 +357,7 @@ def test_density_and_thin_checks():
         row("gtao", 100, 16, 0.01),
         row("gtao", 1000, 16, 0.04),
     ]
-    d = bench.report.density_check(rows)
+    d = bench.checks.density_check(rows)
     assert (d["coarsest_triangles"], d["finest_triangles"]) == (100, 1000)
     h = d["methods"]["psrao-h/float"]
     assert h["coarsest"]["mae"] == 0.02 and h["finest"]["mae"] == 0.025  # best over the steps
@@ -371,14 +371,14 @@ def test_density_and_thin_checks():
         row("hbao", 0, 4, 0.02, 12.0),
         row("rtao", 0, 4, 0.001, 12.0),  # the ray tracer is beside the comparison, not in it
     ]
-    t = bench.report.thin_check(thin, 20.0)
+    t = bench.checks.thin_check(thin, 20.0)
     assert t["psrao-h"]["mae"] == 0.012 and t["best_peer"]["method"] == "hbao"
     assert not t["at_most_half"] and t["ratio"] == pytest.approx(0.6)
     # at every budget: none of ours at 5 ms, and at 12 ms hbao's 0.02 asks for 0.01
     assert t["fronts"]["budgets"] == 5 and t["fronts"]["no_frame"] == 1
     assert [a["budget_ms"] for a in t["fronts"]["above"]] == [5.0, 12.0]
-    assert bench.report.thin_check(thin, 40.0)["at_most_half"]
-    assert bench.report.thin_check(thin, 60.0)["psrao-h"]["method"] == "psrao-h+back/float"
+    assert bench.checks.thin_check(thin, 40.0)["at_most_half"]
+    assert bench.checks.thin_check(thin, 60.0)["psrao-h"]["method"] == "psrao-h+back/float"
 
 
 def test_layer_checks_follow_issue_11s_targets():
@@ -404,7 +404,7 @@ def test_layer_checks_follow_issue_11s_targets():
         row("open", "psrao+back/packed32", 10.0, 0.01),
         row("open", "vbao", 12.0, 0.02),
     ]
-    c = bench.report.layer_checks(rows, 10.0)
+    c = bench.checks.layer_checks(rows, 10.0)
     # 8 ms: no two-layer run yet; 20 ms: 0.02 > 0.5 x 0.03; 30 ms: 0.009 <= 0.015
     d = c["default_half_gtao"]
     assert [a["budget_ms"] for a in d["above"]] == [8.0, 20.0] and d["budgets"] == 4
@@ -413,7 +413,7 @@ def test_layer_checks_follow_issue_11s_targets():
     assert (t["worst"]["one_layer"], t["worst"]["two_layers"]) == (0.010, 0.013)
     k = t["darkest"]  # and darker by 0.006 in the mean
     assert (k["one_layer_bias"], k["two_layers_bias"]) == (0.004, -0.002)
-    assert c["fronts"]["open"]["vbao"]["verdict"] == bench.report.EVERY_BUDGET
+    assert c["fronts"]["open"]["vbao"]["verdict"] == bench.checks.EVERY_BUDGET
     assert "gtao" not in c["fronts"]["open"] and "bunny" not in c["fronts"]
 
 
@@ -759,13 +759,13 @@ def test_blurred_again_is_the_run_at_that_blur_radius():
     assert again["mae_unblurred"] == row["mae_unblurred"]
     rest = row["sum_pass_ms"] - row["blur_ms"]
     assert again["sum_pass_ms"] - again["blur_ms"] == pytest.approx(rest)
-    assert bench.report.describe(again) == "4x4 b2" and bench.report.describe(row) == "4x4"
+    assert bench.fronts.describe(again) == "4x4 b2" and bench.fronts.describe(row) == "4x4"
     # and with the other estimate: the run with it, described by it
     mean = bench.blurred_again(r, s, row, 2, ref, mask, 2, fit="mean")
     direct = bench.measure(r, s.replace(blur_radius=2, blur_fit="mean"), cfg, ref, mask, 2)
     assert (mean["blur_fit"], again["blur_fit"], row["blur_fit"]) == ("mean", "linear", "linear")
     assert mean["mae"] == direct["mae"] and mean["mae"] != again["mae"]
-    assert bench.report.describe(mean) == "4x4 b2 mean"
+    assert bench.fronts.describe(mean) == "4x4 b2 mean"
 
 
 def test_rounds_time_each_configuration_at_several_moments():

@@ -17,13 +17,16 @@ hemisphere bowl seen from inside, about 100 to 100,000 triangles, each with
 its own reference).
 
 The rooms: grid.py (what is swept), scenes.py (the procedural scenes),
-runner.py (timing, the sweeps), report.py (fronts, tables, checks, plots,
-CSV), cli.py (the flags, the output files). Outputs: docs/bench.md.
+runner.py (timing, the sweeps), fronts.py (labels, pooled passes, Pareto
+fronts), checks.py (the targets), report.py (tables, words, CSV), plots.py (the
+figures), cli.py (the flags, the output files). Outputs: docs/bench.md.
 """
 
 from __future__ import annotations
 
+from .checks import front_check
 from .cli import add_arguments, run, run_bench
+from .fronts import best_within, cheapest, pareto, pooled
 from .grid import (
     ALL_METHODS,
     FRAMES,
@@ -43,17 +46,7 @@ from .grid import (
     interleaved,
     uses_steps,
 )
-from .report import (
-    CSV_FIELDS,
-    DENSITY_FIELDS,
-    THRESHOLDS,
-    TRIANGLE_FIELDS,
-    best_within,
-    cheapest,
-    front_check,
-    pareto,
-    pooled,
-)
+from .report import CSV_FIELDS, DENSITY_FIELDS, THRESHOLDS, TRIANGLE_FIELDS
 from .runner import (
     Report,
     blurred_again,

@@ -12,6 +12,8 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..settings import Settings
+from . import checks as ck
+from . import fronts, plots
 from . import report as rp
 from .grid import ALL_METHODS, GRIDS, MARCHES, SCENES, Grid, configs
 from .runner import (
@@ -201,7 +203,7 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
         "seconds": time.perf_counter() - t_start,
         "reference_rays": grid.reference_rays,
     }
-    return write_report(report, out, meta, rp.cost_check(report.cost_rows), budget_ms, log)
+    return write_report(report, out, meta, ck.cost_check(report.cost_rows), budget_ms, log)
 
 
 def rebuild_report(src: Path, out: Path, budget_ms=None, stream=None) -> int:
@@ -239,7 +241,7 @@ def write_report(report: Report, out: Path, meta: dict, cost, budget_ms, log) ->
         # runs.csv keeps each configuration's own pass times and adds the pooled sum;
         # everything after reads the pooled rows (report.pooled, docs/bench.md)
         raw = report.rows
-        report = replace(report, rows=rp.pooled(raw))
+        report = replace(report, rows=fronts.pooled(raw))
         both = [
             {**r, "sum_pass_pooled_ms": p["sum_pass_ms"]}
             for r, p in zip(raw, report.rows, strict=True)
@@ -247,20 +249,20 @@ def write_report(report: Report, out: Path, meta: dict, cost, budget_ms, log) ->
         files["runs.csv"] = rp.csv_bytes(both, rp.CSV_FIELDS)
         table, summary = rp.make_table(report, budget_ms)
         summary["headline"] = rp.headline(summary)
-        summary["timing_check"] = rp.timing_check(raw)
+        summary["timing_check"] = ck.timing_check(raw)
     res = tuple(summary["resolution"] or ())
     checks = {
-        "pareto": rp.pareto_checks(rp.scene_groups(report)),
-        "march": rp.march_checks(rp.scene_groups(report)),
-        "density": rp.density_check(report.density_rows),
-        "triangles": rp.triangle_check(report.triangle_rows),
+        "pareto": ck.pareto_checks(ck.scene_groups(report)),
+        "march": ck.march_checks(ck.scene_groups(report)),
+        "density": ck.density_check(report.density_rows),
+        "triangles": ck.triangle_check(report.triangle_rows),
         "cost": cost,
         "hidden": report.layer_rows,
     }
     if report.rows:
         big = [r for r in report.rows if (r["width"], r["height"]) == res]
-        checks["thin"] = rp.thin_check(big, summary["budget_ms"])
-        checks["layers"] = rp.layer_checks(big, summary["budget_ms"])
+        checks["thin"] = ck.thin_check(big, summary["budget_ms"])
+        checks["layers"] = ck.layer_checks(big, summary["budget_ms"])
     summary["checks"] = checks
     summary["device"] = meta["device"]
     summary["machine"] = meta["machine"]
@@ -270,13 +272,15 @@ def write_report(report: Report, out: Path, meta: dict, cost, budget_ms, log) ->
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if report.rows:
-        files["error_vs_time.png"] = _png(rp.plot_error_vs_time, report, out, "error_vs_time.png")
+        files["error_vs_time.png"] = _png(
+            plots.plot_error_vs_time, report, out, "error_vs_time.png"
+        )
     if report.triangle_rows:
         files["triangles.csv"] = rp.csv_bytes(report.triangle_rows, rp.TRIANGLE_FIELDS)
-        files["ao_time_vs_triangles.png"] = _png(rp.plot_triangles, report, out, "tri.png")
+        files["ao_time_vs_triangles.png"] = _png(plots.plot_triangles, report, out, "tri.png")
     if report.density_rows:
         files["density.csv"] = rp.csv_bytes(report.density_rows, rp.DENSITY_FIELDS)
-        files["error_vs_triangles.png"] = _png(rp.plot_density, report, out, "density.png")
+        files["error_vs_triangles.png"] = _png(plots.plot_density, report, out, "density.png")
     device = meta["device"]
     machine = f"{device['device']} via {device['backend_type']}, {meta['machine']['cpus']} CPUs"
     md = [

@@ -103,8 +103,9 @@ def measured_in_turn(r, ref, mask, settings: list, rounds: int, frames: int) -> 
     """Per entry of ``settings``, all rendered in turn ``rounds`` times (so drift hits
     them alike): each round's AO pass and sum of the passes in ms ("ao", "sum") and the
     errors after the blur against ``ref`` where ``mask`` and the frame are covered
-    ("err", taken in the first round: the AO is the same every round)."""
-    out: list[dict] = [{"ao": [], "sum": []} for _ in settings]
+    ("err", taken in the first round: the AO is the same every round), and every pass's
+    time per round ("passes": name -> list, in the order the frame runs them)."""
+    out: list[dict] = [{"ao": [], "sum": [], "passes": {}} for _ in settings]
     for k in range(rounds):
         for s, o in zip(settings, out, strict=True):
             t = timed_frames(r, s, frames, outputs=("ao", "surface"))
@@ -112,6 +113,8 @@ def measured_in_turn(r, ref, mask, settings: list, rounds: int, frames: int) -> 
                 o["err"] = errors(r.ao(blurred=s.blur), ref.ao, mask & r.surface()[0])
             o["ao"].append(t["passes"]["ao"])
             o["sum"].append(t["sum_pass_ms"])
+            for name, ms in t["passes"].items():
+                o["passes"].setdefault(name, []).append(ms)
     return out
 
 

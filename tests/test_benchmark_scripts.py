@@ -52,3 +52,34 @@ def test_missing_bunny_is_said_not_dropped_silently(monkeypatch, capsys, tmp_pat
     assert "glmark2-data" in err[0]
     assert common.scene_names("default,thin") == ["default", "thin"]
     assert capsys.readouterr().err == ""
+
+
+def test_in_turn_passes_lists_every_pass_after_the_table():
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(BENCHMARKS / "in_turn.py"),
+            "method=gtao,storage=triangle-id,samples=1,steps=2",
+            "--scenes",
+            "open",
+            "--size",
+            "32x24",
+            "--rounds",
+            "1",
+            "--frames",
+            "1",
+            "--rays",
+            "16",
+            "--passes",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    table, _, passes = proc.stdout.partition("\nPasses, ms")
+    assert table.splitlines()[-1].startswith("| open | method=gtao")  # the table unbroken
+    line = passes.strip().splitlines()[-1]
+    assert line.startswith("- open, method=gtao")
+    for name in ("triangle", "surface", "ao", "blur_x", "blur_y"):
+        assert f"{name} " in line

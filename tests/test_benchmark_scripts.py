@@ -22,6 +22,7 @@ CASES = [
     ("blur.py", ["--radii", ""], "--radii"),
     ("noise.py", ["--samples", "1.5"], "--samples"),
     ("thickness.py", ["--thickness", "thin"], "--thickness"),
+    ("front_gaps.py", ["no_such_runs.csv"], "no_such_runs.csv"),
 ]
 
 

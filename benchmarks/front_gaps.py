@@ -20,8 +20,10 @@ import argparse
 import statistics
 import sys
 
+from common import exits_on_error
+
 from wgpu_psrao.bench import checks, fronts, report
-from wgpu_psrao.errors import PsraoError, culprit
+from wgpu_psrao.errors import culprit
 
 
 def unblurred_frames(rows: list[dict]) -> list[dict]:
@@ -80,29 +82,27 @@ def gap_line(name: str, c: dict, factor: float) -> str:
     return head
 
 
+def report_gaps(path: str, unblurred: bool) -> None:
+    try:
+        rows = fronts.pooled(report.read_csv(path))
+        res = fronts.largest_resolution(rows)
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise culprit(path, f"is not a bench run's runs.csv ({e})") from None
+    rows = [r for r in rows if (r["width"], r["height"]) == res]
+    if unblurred:
+        rows = rows + unblurred_frames(rows)
+    kind = "with every configuration's unblurred frame" if unblurred else "as run"
+    print(f"{path}, {res[0]}x{res[1]}, {kind}:")
+    for name, (c, factor) in front_checks(rows).items():
+        print(gap_line(name, c, factor), flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs_csv", metavar="RUNS_CSV")
     ap.add_argument("--unblurred", action="store_true")
     args = ap.parse_args()
-    try:
-        try:
-            raw = report.read_csv(args.runs_csv)
-            rows = fronts.pooled(raw)
-            res = fronts.largest_resolution(rows)
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            raise culprit(args.runs_csv, f"is not a bench run's runs.csv ({e})") from None
-        rows = [r for r in rows if (r["width"], r["height"]) == res]
-        if args.unblurred:
-            rows = rows + unblurred_frames(rows)
-        kind = "with every configuration's unblurred frame" if args.unblurred else "as run"
-        print(f"{args.runs_csv}, {res[0]}x{res[1]}, {kind}:")
-        for name, (c, factor) in front_checks(rows).items():
-            print(gap_line(name, c, factor), flush=True)
-    except PsraoError as e:
-        print(f"front_gaps.py: error: {e}", file=sys.stderr)
-        return e.exit_code
-    return 0
+    return exits_on_error("front_gaps.py", lambda: report_gaps(args.runs_csv, args.unblurred))
 
 
 if __name__ == "__main__":

@@ -82,11 +82,12 @@ def main() -> int:
                     f"{e['mae']:.4f} | {e['bias']:+.4f} |",
                     flush=True,
                 )
-            for text, o in zip(args.configs, out, strict=True):
-                cells = ", ".join(
-                    f"{p} {statistics.median(ms):.2f}" for p, ms in o["passes"].items()
-                )
-                pass_lines.append(f"- {name}, {text}: {cells}")
+            if args.passes:
+                for text, o in zip(args.configs, out, strict=True):
+                    cells = ", ".join(
+                        f"{p} {statistics.median(ms):.2f}" for p, ms in o["passes"].items()
+                    )
+                    pass_lines.append(f"- {name}, {text}: {cells}")
         if args.passes:  # after the table, which a line between its rows would end
             print("\nPasses, ms (medians over the rounds):\n" + "\n".join(pass_lines))
     except PsraoError as e:

@@ -239,7 +239,7 @@ def write_report(report: Report, out: Path, meta: dict, cost, budget_ms, log) ->
     table = ""
     if report.rows:
         # runs.csv keeps each configuration's own pass times and adds the pooled sum;
-        # everything after reads the pooled rows (report.pooled, docs/bench.md)
+        # everything after reads the pooled rows (fronts.pooled, docs/bench.md)
         raw = report.rows
         report = replace(report, rows=fronts.pooled(raw))
         both = [

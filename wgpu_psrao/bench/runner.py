@@ -1,5 +1,6 @@
 """Timing and the sweeps: the scenes x resolutions x configurations, the triangle-count
-sweep and the density sweep. Every row is measured here; report.py only reads rows."""
+sweep and the density sweep. Every row is measured here; fronts, checks,
+report and plots only read rows."""
 
 from __future__ import annotations
 

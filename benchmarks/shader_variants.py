@@ -12,7 +12,7 @@ tree's frames in turn, so the machine's drift hits them alike. Per pass: the med
 over the rounds of each round's median of frames, and its ratio to the package's;
 the sum of the passes with [min .. max] over the rounds; and the AO after the blur:
 "same" where it is the package's bit for bit, else its largest difference (with
-``--rays N`` also the MAE against the Embree reference of N rays, as in_turn.py).
+``--rays N`` also the MAE and bias against the Embree reference of N rays, as in_turn.py).
 ``--control`` adds a second renderer of the package's own files ("package, again"):
 its ratios are the noise a variant's must stand out of.
 
@@ -124,7 +124,8 @@ def run_scene(name: str, changes: dict, trees: list, args) -> None:
         ref, mask, _ = reference(r0, s, s.width, s.height, args.rays, measure_noise=False)
         covered = mask & r0.surface()[0]
     passes = [p for p in runs[0][3] if p != "sum"]
-    head = ["scene", "shaders", *passes, "sum [min .. max]", "AO"] + (["MAE"] if ref else [])
+    head = ["scene", "shaders", *passes, "sum [min .. max]", "AO"]
+    head += ["MAE", "bias"] if ref else []
     print(f"\n{name}, {s.width}x{s.height}, {args.config or 'its own settings'}:")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
@@ -137,7 +138,8 @@ def run_scene(name: str, changes: dict, trees: list, args) -> None:
         cells.append(f"{cell(sums, against and against['sum'])} {spread}")
         cells.append(ao_words(ao, base_ao))
         if ref is not None:
-            cells.append(f"{errors(ao, ref.ao, covered)['mae']:.4f}")
+            e = errors(ao, ref.ao, covered)
+            cells += [f"{e['mae']:.4f}", f"{e['bias']:+.4f}"]
         print("| " + " | ".join([name, label, *cells]) + " |", flush=True)
 
 

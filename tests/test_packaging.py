@@ -17,6 +17,9 @@ def test_every_package_is_listed():
         for p in (ROOT / "wgpu_psrao").rglob("__init__.py")
         if p.parent != ROOT / "wgpu_psrao"
     }
+    # and the shader folders by role, which hold no __init__.py
+    found |= {"wgpu_psrao.wgsl." + d.name for d in (ROOT / "wgsl").iterdir() if d.is_dir()}
+    found -= {"wgpu_psrao.wgsl.__pycache__"}
     assert found <= listed, f"subpackages missing from pyproject: {sorted(found - listed)}"
     assert {"wgsl", "app"} <= dirs
     data = cfg["package-data"]

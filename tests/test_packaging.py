@@ -18,8 +18,8 @@ def test_every_package_is_listed():
         if p.parent != ROOT / "wgpu_psrao"
     }
     # and the shader folders by role, which hold no __init__.py
-    found |= {"wgpu_psrao.wgsl." + d.name for d in (ROOT / "wgsl").iterdir() if d.is_dir()}
-    found -= {"wgpu_psrao.wgsl.__pycache__"}
+    shader_dirs = {p.parent.name for p in (ROOT / "wgsl").glob("*/*.wgsl")}
+    found |= {"wgpu_psrao.wgsl." + d for d in shader_dirs}
     assert found <= listed, f"subpackages missing from pyproject: {sorted(found - listed)}"
     assert {"wgsl", "app"} <= dirs
     data = cfg["package-data"]

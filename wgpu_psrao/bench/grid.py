@@ -117,7 +117,11 @@ FULL = Grid(
     adaptive_steps=(4, 8, 16, 32),
     storages=("packed8", "packed16", "packed32", "float", "triangle-id"),
     triangle_counts=(1_000, 10_000, 100_000, 300_000, 1_000_000),
-    blur_radii=(1, 2, 8),
+    # with the scene's own 4: 1, 2, 3, 4, 6, 8. Each method's best half-width for a
+    # noisy frame fell between 2 and 4 or 4 and 8 (psrao two layers 1 x 8 on the default
+    # scene: 0.0310 at 2, 0.0227 at 3, 0.0194 at 4, 0.0178 at 6; docs/march.md, "The
+    # cheap end, a third look"), so the fronts judged the ladder's gaps
+    blur_radii=(1, 2, 3, 6, 8),
     blur_fits=("mean",),
     blur_pairs=tuple((k, "quadratic") for k in (4, 8, 12, 16)),
     frames=ROUND_FRAMES,

@@ -1,6 +1,6 @@
 """Benchmark analysis: how far each of psrao's fronts is from its target, from a run's rows.
 
-    python benchmarks/front_gaps.py RUNS_CSV [--unblurred]
+    python benchmarks/front_gaps.py RUNS_CSV [--unblurred] [--without-blur-radii A,B]
 
 Reads a finished run's runs.csv (docs/figures/bench_runs_full.csv is the committed
 one), pools its passes as the report does (fronts.pooled) and reads, at the table's
@@ -11,6 +11,8 @@ meet the target (median and largest over those budgets), with the span of budget
 ``--unblurred`` first adds every configuration's unblurred frame, for every method
 (the sum of its passes without the two blur passes, the MAE before the blur: what
 ``--no-blur`` renders), to see whether the blur's cost is what the cheap end lacks.
+``--without-blur-radii A,B`` leaves out the runs blurred at those half-widths, to read
+what a part of the grid's blur ladder does to the fronts within one run.
 Measures nothing; a missing or malformed file exits 2 with one line.
 """
 
@@ -20,7 +22,7 @@ import argparse
 import statistics
 import sys
 
-from common import exits_on_error
+from common import exits_on_error, parse_list
 
 from wgpu_psrao.bench import checks, fronts, report
 from wgpu_psrao.errors import culprit
@@ -82,7 +84,7 @@ def gap_line(name: str, c: dict, factor: float) -> str:
     return head
 
 
-def report_gaps(path: str, unblurred: bool) -> None:
+def report_gaps(path: str, unblurred: bool, without: tuple[int, ...] = ()) -> None:
     try:
         rows = fronts.pooled(report.read_csv(path))
         res = fronts.largest_resolution(rows)
@@ -92,6 +94,9 @@ def report_gaps(path: str, unblurred: bool) -> None:
     if unblurred:
         rows = rows + unblurred_frames(rows)
     kind = "with every configuration's unblurred frame" if unblurred else "as run"
+    if without:
+        rows = [r for r in rows if r.get("blur_radius") not in without]
+        kind += ", without the runs blurred at half-width " + ", ".join(map(str, without))
     print(f"{path}, {res[0]}x{res[1]}, {kind}:")
     for name, (c, factor) in front_checks(rows).items():
         print(gap_line(name, c, factor), flush=True)
@@ -101,8 +106,15 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs_csv", metavar="RUNS_CSV")
     ap.add_argument("--unblurred", action="store_true")
+    ap.add_argument("--without-blur-radii", default="", metavar="A,B")
     args = ap.parse_args()
-    return exits_on_error("front_gaps.py", lambda: report_gaps(args.runs_csv, args.unblurred))
+
+    def body():
+        raw = args.without_blur_radii
+        without = tuple(parse_list(raw, "--without-blur-radii")) if raw else ()
+        report_gaps(args.runs_csv, args.unblurred, without)
+
+    return exits_on_error("front_gaps.py", body)
 
 
 if __name__ == "__main__":

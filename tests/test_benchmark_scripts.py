@@ -23,6 +23,7 @@ CASES = [
     ("noise.py", ["--samples", "1.5"], "--samples"),
     ("thickness.py", ["--thickness", "thin"], "--thickness"),
     ("front_gaps.py", ["no_such_runs.csv"], "no_such_runs.csv"),
+    ("front_gaps.py", ["x.csv", "--without-blur-radii", "3,a"], "--without-blur-radii"),
     ("half_res.py", ["no_such_runs.csv"], "no_such_runs.csv"),
 ]
 

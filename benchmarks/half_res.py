@@ -35,7 +35,7 @@ import numpy as np
 from common import exits_on_error, scene_names, scenes_with_reference
 
 from wgpu_psrao import Renderer, load_scene
-from wgpu_psrao.bench import fronts, report, scene_path
+from wgpu_psrao.bench import checks, fronts, report, scene_path
 from wgpu_psrao.bench.runner import errors
 from wgpu_psrao.errors import culprit
 
@@ -83,25 +83,26 @@ def upsample(lo_ao, lo_z, lo_n, hi_z, hi_n, depth_sigma: float, power: float) ->
 
 
 def median_of(rows: list[dict], field: str, **match) -> float | None:
-    vals = [r[field] for r in rows if all(r.get(k) == v for k, v in match.items())]
-    vals = [v for v in vals if fronts.finite(v)]
+    vals = [r[field] for r in matching(rows, **match) if fronts.finite(r[field])]
     return statistics.median(vals) if vals else None
 
 
+def matching(rows: list[dict], **match) -> list[dict]:
+    return [r for r in rows if all(r.get(k) == v for k, v in match.items())]
+
+
 def frame_cost(rows, scene, label, n, steps, b, fit) -> float | None:
-    """The estimated half-grid frame's sum of passes from the run's pooled rows."""
-    at = dict(scene=scene, method=label, samples=n)
-    full = dict(at, width=FULL[0], height=FULL[1])
+    """The estimated half-grid frame's sum of passes from the run's pooled rows: the
+    first passes as the checks read them (checks.first_passes_ms) at the full grid."""
+    at = dict(scene=scene, method=label, samples=n, steps=steps)
+    first = checks.first_passes_ms(matching(rows, **at, width=FULL[0], height=FULL[1]))
     half = dict(at, width=HALF[0], height=HALF[1], blur_radius=b, blur_fit=fit)
-    full["steps"] = half["steps"] = steps
-    first = [median_of(rows, f, **full) for f in fronts.POOLED_PASSES]
     ao = median_of(rows, "ao_ms", **half)
     blur = median_of(rows, "blur_ms", **half)
     up = median_of(rows, "blur_ms", scene=scene, method=label, width=FULL[0], blur_radius=1)
-    parts = [*first, ao, blur, up]
-    if any(p is None for p in parts):
+    if None in (first, ao, blur, up):
         return None
-    return sum(first) + ao + blur + up / 2
+    return first + ao + blur + up / 2
 
 
 def best_full(rows, scene, label, budget) -> dict | None:
@@ -109,16 +110,22 @@ def best_full(rows, scene, label, budget) -> dict | None:
     return fronts.best_within([r for r in mine if r["width"] == FULL[0]], budget)
 
 
-def half_error(r_half, r_full, s, ref, mask) -> dict:
+def full_surface(r_full, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The full grid's depths, normals and covered pixels for settings ``s`` (its
+    method and storage: the samples and the blur leave them alone)."""
+    r_full.render(settings=s.replace(width=FULL[0], height=FULL[1]), outputs=("surface",))
+    return (*depth_normal(r_full), r_full.surface()[0])
+
+
+def half_error(r_half, s, full, ref, mask) -> dict:
     """The error against ``ref`` of settings ``s``'s half-grid AO, blurred and
-    upsampled with the full grid's depths and normals."""
+    upsampled with ``full``'s depths and normals (full_surface)."""
+    hi_z, hi_n, covered = full
     r_half.render(settings=s, outputs=("ao", "surface"))
     lo_z, lo_n = depth_normal(r_half)
     lo_ao = r_half.ao(blurred=True).astype(np.float64)
-    r_full.render(settings=s.replace(width=FULL[0], height=FULL[1]), outputs=("surface",))
-    hi_z, hi_n = depth_normal(r_full)
     up = upsample(lo_ao, lo_z, lo_n, hi_z, hi_n, s.blur_depth_sigma, s.blur_normal_power)
-    return errors(up.astype(np.float32), ref.ao, mask & r_full.surface()[0])
+    return errors(up.astype(np.float32), ref.ao, mask & covered)
 
 
 HEADER = (
@@ -138,9 +145,10 @@ def estimate(runs_csv: str, names: list[str], rays: int) -> None:
         print(f"{name} ({FULL[0]}x{FULL[1]}; half grid {HALF[0]}x{HALF[1]}, mean blur):")
         print(HEADER)
         for label, kw, ladder in CONFIGS:
+            full = full_surface(r_full, half.replace(**kw))
             for (n, steps), b in itertools.product(ladder, HALF_BLURS):
                 s = half.replace(samples=n, steps=steps, blur=True, blur_radius=b, **kw)
-                e = half_error(r_half, r_full, s.replace(blur_fit="mean"), ref, mask)
+                e = half_error(r_half, s.replace(blur_fit="mean"), full, ref, mask)
                 cost = frame_cost(rows, name, label, n, steps, b, "mean")
                 best = best_full(rows, name, label, cost) if cost is not None else None
                 cells = [label, f"{n}x{steps} b{b}", f"{e['mae']:.4f}", f"{e['bias']:+.4f}"]

@@ -138,12 +138,11 @@ def run(args) -> int:
 
     from wgpu_psrao import Settings
     from wgpu_psrao.export import (
-        atomic_write_bytes,
         check_output_dir,
         check_output_path,
         npy_bytes,
         png_bytes,
-        write_directory,
+        write_outputs,
     )
     from wgpu_psrao.pygfx import AOEffectPass
 
@@ -196,10 +195,10 @@ def run(args) -> int:
         files["bridge_ao_raw.npy"] = npy_bytes(bridge.renderer.ao())
         files["plain.npy"] = npy_bytes(images["plain"])
         files["with_ao.npy"] = npy_bytes(images["with_ao"])
-    atomic_write_bytes(out, png)
+    # all or nothing: an export that cannot be written leaves the PNG as it was
+    write_outputs(files={out: png}, directories={export: files} if export is not None else {})
     print(f"wrote {out} (left: pygfx, right: pygfx with psrao's AO)")
     if export is not None:
-        write_directory(export, files)
         print(f"exported {', '.join(files)} to {export}")
     r = bridge.renderer
     print(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -150,6 +151,45 @@ def test_bad_output_paths(tmp_path, capsys):
     assert main(["render"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 4 and all(line.startswith("psrao: error:") for line in lines)
+
+
+def test_outputs_are_written_all_or_nothing(tmp_path):
+    """A run's outputs are staged together: where its export directory cannot be made
+    (here its parent is a file, so the staging directory fails), the PNG beside it
+    keeps its old bytes, the export is not there, and no temporary file is left."""
+    from wgpu_psrao.errors import PsraoError
+    from wgpu_psrao.export import write_outputs
+
+    png = tmp_path / "keep.png"
+    png.write_bytes(b"precious")
+    blocker = tmp_path / "file"
+    blocker.write_bytes(b"")
+    bad = blocker / "exp"
+    with pytest.raises(PsraoError, match="exp: cannot write"):
+        write_outputs(files={png: b"new"}, directories={bad: {"ao.npy": b"x"}})
+    assert png.read_bytes() == b"precious"
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["file", "keep.png"]
+    # and where both can be written, both are
+    good = tmp_path / "exp"
+    write_outputs(files={png: b"new"}, directories={good: {"ao.npy": b"x"}})
+    assert png.read_bytes() == b"new" and (good / "ao.npy").read_bytes() == b"x"
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["exp", "file", "keep.png"]
+
+
+@pytest.mark.gpu
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_render_whose_export_cannot_be_made_keeps_the_png(tmp_path, capsys):
+    """An export directory that passes the checks before the render (as root, /proc
+    reads as writable) but cannot be made: exit 2 with one line naming it, and the
+    existing PNG is untouched (the run wrote the PNG first and then failed with a
+    traceback before write_outputs)."""
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"precious")
+    code = main(["render", "-o", str(out), "--export", "/proc/psrao-export", *SMALL])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "/proc/psrao-export" in err[0], err
+    assert out.read_bytes() == b"precious"
 
 
 @pytest.mark.gpu

@@ -194,7 +194,7 @@ def prepare_render(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .export import atomic_write_bytes, export_files, png_bytes, write_directory
+    from .export import export_files, png_bytes, write_outputs
     from .renderer import Renderer
 
     job = prepare_render(args)
@@ -224,12 +224,14 @@ def run(args: argparse.Namespace) -> int:
         frame = _median_frame(history[1:])
     files = export_files(renderer, frame, settings) if export_dir else {}
     png = png_bytes(renderer.image()) if out else None
-    # Everything is computed before anything is written.
+    # Everything is computed before anything is written, and written all or nothing:
+    # an export that cannot be written leaves the PNG as it was, and the other way round.
+    write_outputs(
+        files={out: png} if out else {}, directories={export_dir: files} if export_dir else {}
+    )
     if out:
-        atomic_write_bytes(out, png)
         print(f"wrote {out}")
     if export_dir:
-        write_directory(export_dir, files)
         print(f"exported {', '.join(files)} to {export_dir}")
     _print_timings(renderer, frame, settings, time.perf_counter() - t0)
     notice = renderer.cut_short_notice()

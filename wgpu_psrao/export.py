@@ -1,8 +1,9 @@
 """Atomic output: every file is written to a temporary sibling and renamed into place.
 
 A failing run never leaves a partial file and never changes an existing one.
-An export directory is assembled in a temporary sibling directory and its
-files are moved in only once all of them were written.
+An export directory is assembled in a temporary sibling directory, and a run's
+outputs (its PNG, its export directory) are all staged before any of them is
+moved into place (write_outputs).
 """
 
 from __future__ import annotations
@@ -26,7 +27,11 @@ def _umask() -> int:
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    p = Path(path)
+    write_outputs(files={path: data})
+
+
+def _staged_file(p: Path, data: bytes) -> Path:
+    """``data`` in a temporary sibling of ``p`` (what ``os.replace`` then moves in)."""
     parent = p.parent if str(p.parent) else Path(".")
     if p.is_dir():
         raise culprit(str(p), "is a directory, expected a file name")
@@ -40,13 +45,63 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, p)
-    except OSError as e:
-        Path(tmp).unlink(missing_ok=True)
-        raise culprit(str(p), f"cannot write ({e.strerror})") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    return Path(tmp)
+
+
+def _staged_directory(out: Path, files: dict[str, bytes]) -> Path:
+    """``files`` in a temporary sibling directory of ``out``."""
+    parent = out.parent if str(out.parent) else Path(".")
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    try:
+        for name, data in files.items():
+            with open(stage / name, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    return stage
+
+
+def write_outputs(
+    files: dict[str | Path, bytes] | None = None,
+    directories: dict[str | Path, dict[str, bytes]] | None = None,
+) -> None:
+    """Write a run's every output all or nothing: each file (``files``: path -> bytes)
+    and each directory's files (``directories``: path -> {name: bytes}) are first staged
+    in temporary siblings, and only once all of them are written are they moved into
+    place (``os.replace``, atomic per file). So a run that fails to write one output
+    (a full disk, a directory that cannot be made) leaves every existing one as it was,
+    the PNG beside an export directory too. An OSError exits 2 naming the path."""
+    staged: list[tuple[Path, Path]] = []  # (temporary file, final path)
+    stages: list[tuple[Path, Path, list[str]]] = []  # (temporary dir, final dir, names)
+    current = ""
+    try:
+        for path, data in (files or {}).items():
+            current = str(path)
+            staged.append((_staged_file(Path(path), data), Path(path)))
+        for path, contents in (directories or {}).items():
+            current = str(path)
+            stages.append((_staged_directory(Path(path), contents), Path(path), list(contents)))
+        for tmp, p in staged:
+            current = str(p)
+            os.replace(tmp, p)
+        for stage, out, names in stages:
+            current = str(out)
+            out.mkdir(exist_ok=True)
+            for name in names:
+                os.replace(stage / name, out / name)
+    except OSError as e:
+        raise culprit(current, f"cannot write ({e.strerror})") from None
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        for stage, _, _ in stages:
+            shutil.rmtree(stage, ignore_errors=True)
 
 
 def png_bytes(rgba: np.ndarray) -> bytes:
@@ -89,26 +144,9 @@ def _check_writable_parent(p: Path, flag: str) -> Path:
 
 
 def write_directory(out_dir: str | Path, files: dict[str, bytes]) -> list[Path]:
-    """Write ``files`` into ``out_dir`` all or nothing (staged in a sibling temp dir)."""
-    out = Path(out_dir)
-    parent = out.parent if str(out.parent) else Path(".")
-    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
-    try:
-        for name, data in files.items():
-            with open(stage / name, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-        out.mkdir(exist_ok=True)
-        written = []
-        for name in files:
-            os.replace(stage / name, out / name)
-            written.append(out / name)
-        return written
-    except OSError as e:
-        raise culprit(str(out), f"cannot write ({e.strerror})") from None
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+    """Write ``files`` into ``out_dir`` all or nothing (write_outputs)."""
+    write_outputs(directories={out_dir: files})
+    return [Path(out_dir) / name for name in files]
 
 
 def export_files(renderer, frame, settings) -> dict[str, bytes]:

@@ -107,6 +107,7 @@ def test_iterations_view_exports_the_marchs_iterations_per_direction(tmp_path):
         (["--falloff", "cubic"], "--falloff"),
         (["--view", "colour"], "--view"),
         (["--width", "0"], "--width"),
+        (["--width", "99999999"], "(got 99999999)"),  # the integer as given, not 1e+08
         (["--frobnicate"], "frobnicate"),
     ],
 )

@@ -473,4 +473,6 @@ def _coerce_bits(value: Any, where: str, lo: int, hi: int) -> tuple[int, int, in
 def _num(x: float | None) -> str:
     if x is None:
         return "inf"
+    if isinstance(x, int) and not isinstance(x, bool):
+        return str(x)  # "--width: ... (got 99999999)", not "1e+08"
     return f"{x:g}"

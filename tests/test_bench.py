@@ -684,6 +684,14 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     assert main(["bench", "--report-from", str(out), "--scenes", "thin", "--out", str(again)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and err[-1].startswith("psrao: error: --scenes: --report-from")
+    # a runs.csv with no runs, or without a column every report reads: one line each
+    (old / "runs.csv").write_text(",".join(fields) + "\n")
+    assert main(["bench", "--report-from", str(old), "--out", str(again)]) == 2
+    no_mae = [f for f in fields if f != "mae"]
+    (old / "runs.csv").write_bytes(bench.report.csv_bytes(table_rows, no_mae))
+    assert main(["bench", "--report-from", str(old), "--out", str(again)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "runs.csv has no runs" in err[0] and "mae" in err[1], err
 
 
 @pytest.mark.gpu

@@ -206,6 +206,23 @@ def run_bench(grid: Grid, out: Path, name: str = "custom", budget_ms=None, strea
     return write_report(report, out, meta, ck.cost_check(report.cost_rows), budget_ms, log)
 
 
+#: the columns of runs.csv a report cannot do without (a run of any version has them;
+#: later columns, such as the rounds' spread, are read where they are there)
+RUNS_REQUIRED = (
+    "scene", "width", "height", "method", "samples", "steps", "sum_pass_ms", "mae",
+    "reference_rays",
+)  # fmt: skip
+
+
+def _check_runs(rows: list[dict]) -> None:
+    """runs.csv as a report reads it: some rows, each with RUNS_REQUIRED."""
+    if not rows:
+        raise ValueError("runs.csv has no runs")
+    missing = [k for k in RUNS_REQUIRED if k not in rows[0]]
+    if missing:
+        raise ValueError(f"runs.csv lacks the column(s) {', '.join(missing)}")
+
+
 def rebuild_report(src: Path, out: Path, budget_ms=None, stream=None) -> int:
     """``--report-from``: the report of the finished run in ``src``, rebuilt from its
     files (what was measured is read back, nothing is measured again)."""
@@ -220,7 +237,8 @@ def rebuild_report(src: Path, out: Path, budget_ms=None, stream=None) -> int:
             notices=summary.get("notices", []),
         )
         meta = {k: summary[k] for k in ("device", "machine", "grid", "seconds")}
-        rays = report.rows[0]["reference_rays"] if report.rows else "?"
+        _check_runs(report.rows)
+        rays = report.rows[0]["reference_rays"]
         meta["reference_rays"] = rays
         cost = summary["checks"].get("cost")
     except (OSError, ValueError, KeyError, TypeError) as e:

@@ -44,6 +44,7 @@ def test_linear_march_is_bit_identical_to_the_thesis_march():
             seed=3,
             guard_band=0,  # the thesis' frame: the image alone
             noise="white",  # and its per-pixel rotation
+            packing_frame="scene",  # and its packing box around the whole scene
         )
         assert s.march == "linear"
         r = Renderer(scene, s)

@@ -34,7 +34,10 @@ def test_reference_export(tmp_path, capsys):
     assert meta["settings"]["method"] == "gtao"
     r = meta["reference"]
     assert r["rays"] == 64 and r["pixels"] == int(mask.sum())
-    assert r["offset_min"] >= meta["self_offset"] > 0
+    # psrao's offset per pixel: its own packing box's (the largest is self_offset)
+    box_offsets = [b["self_offset"] for b in meta["packing_boxes"]]
+    assert r["offset_min"] >= min(box_offsets) > 0
+    assert max(box_offsets) == pytest.approx(meta["self_offset"], rel=1e-6)
     assert 0 < r["stderr_mean"] <= r["stderr_max"] <= 0.5 / np.sqrt(63) + 1e-6
     assert r["render_error"]["mae"] >= 0
     text = capsys.readouterr().out

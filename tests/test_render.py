@@ -14,7 +14,8 @@ from wgpu_psrao.oracles import (
     v_groove_occlusion_finite,
     v_groove_triangles,
 )
-from wgpu_psrao.packing import pack_vertices, quantization_step
+from wgpu_psrao.packing import pack_triangles, quantization_step
+from wgpu_psrao.scene import Mesh
 
 pytestmark = pytest.mark.gpu
 MODES = ("packed", "float", "triangle-id")
@@ -97,8 +98,9 @@ def test_storage_modes_agree():
     # off the exact plane by at most |step| / 2 (for points inside the stored triangle)
     ao_p, mask_p, pos_p, _, rp = results["packed"]
     assert np.array_equal(mask_p, mask_f)
-    _, ext = rp.packing_frame()
-    delta = 0.5 * float(np.linalg.norm(quantization_step(ext, rp.settings.bits)))
+    # (with a box per mesh, the coarsest box's step bounds every pixel's)
+    steps = [quantization_step(ext, rp.settings.bits) for *_, ext in rp.packing_boxes(rp.settings)]
+    delta = 0.5 * max(float(np.linalg.norm(step)) for step in steps)
     off_plane = np.abs(np.sum((pos_p - pos_f) * nrm_f, axis=-1))[mask_f]
     assert np.quantile(off_plane, 0.99) <= delta + 1e-5, (np.quantile(off_plane, 0.99), delta)
     # AO agrees on average within a small quantization-induced difference
@@ -106,21 +108,80 @@ def test_storage_modes_agree():
     assert float(np.abs(ao_p - ao_f)[mask_f].mean()) < 0.03
 
 
-def test_packed_storage_matches_numpy_mirror():
-    """The fragment stage's packing is bit-identical to wgpu_psrao.packing."""
+@pytest.mark.parametrize("frame", ["scene", "mesh"])
+def test_packed_storage_matches_numpy_mirror(frame):
+    """The packed words are bit-identical to wgpu_psrao.packing: in the scene's box
+    (the thesis' frame: the id word the id + 1 alone) and in each mesh's own box (its
+    index above the id's ID_BITS), for every pixel the raster covers."""
     scene = load_scene()
     for bits in ((11, 11, 10), (1, 1, 30), (16, 8, 8)):
-        r, _ = _render(scene, storage="packed", bits=bits, samples=1, steps=1)
+        r, _ = _render(scene, storage="packed", bits=bits, samples=1, steps=1, packing_frame=frame)
         words = r.read_texture("tri_packed")
-        covered = words[..., 3] != 0
-        tri = words[..., 3][covered].astype(np.int64) - 1
+        tri = r.read_texture("tri_id").astype(np.int64) - 1  # the raster's ids
+        covered = tri >= 0
         positions, indices, _ = scene.merged()
         rel = (positions - np.asarray(r.camera.eye)).astype(np.float32)
-        lo, ext = r.packing_frame()
-        inv = (1.0 / ext.astype(np.float64)).astype(np.float32)
-        for k in range(3):
-            expected = pack_vertices(rel[indices[tri, k]], lo, inv, bits)
-            assert np.array_equal(words[..., k][covered], expected), (bits, k)
+        boxes = r.packing_boxes(r.settings)
+        assert len(boxes) == (1 if frame == "scene" else len(scene.meshes))
+        expected = pack_triangles(rel[indices[tri[covered]]], tri[covered], boxes, bits)
+        assert np.array_equal(words[covered], expected), bits
+        assert np.all(words[~covered] == 0)
+
+
+def _scattered_scene(n_meshes: int, floor: float = 40.0) -> Scene:
+    """Small dense spheres on a large floor: the scene's box is the floor's, each
+    sphere's own box a few centimetres."""
+    import trimesh
+
+    sph = trimesh.creation.icosphere(subdivisions=3, radius=0.05)
+    meshes = [Mesh("floor", *plane_arrays(floor))]
+    for i in range(n_meshes - 1):
+        x = 0.12 * (i % 5) - 0.24
+        z = 0.12 * (i // 5) - 0.2
+        faces = np.asarray(sph.faces, np.uint32)
+        centre = np.array([x, 0.05, z])
+        meshes.append(Mesh(f"ball{i}", np.asarray(sph.vertices) + centre, faces))
+    cam = Camera((0.0, 0.45, 0.6), (0.0, 0.0, -0.05), (0.0, 1.0, 0.0), 50.0).validate()
+    return Scene(cam, meshes, source="<balls>")
+
+
+def plane_arrays(half: float):
+    p = np.array([[-half, 0, -half], [half, 0, -half], [half, 0, half], [-half, 0, half]], float)
+    return p, np.array([[0, 2, 1], [0, 3, 2]], np.uint32)
+
+
+@pytest.mark.parametrize("n_meshes", [6, 21])
+def test_packing_box_per_mesh(n_meshes):
+    """--packing-frame mesh: each mesh quantized in its own box (from the 16th on, one
+    box for the rest), word for word as the numpy mirror packs it, each pixel's ray
+    offset its own box's, and the AO of small dense spheres on a large floor as the
+    float storage's far more closely than in the scene's one box (whose steps, 4 to
+    8 cm, are about a sphere's radius here)."""
+    scene = _scattered_scene(n_meshes)
+    common = dict(samples=16, steps=16, radius=0.1, width=96, height=72)
+    rf, _ = _render(scene, storage="float", **common)
+    rs, _ = _render(scene, storage="packed", packing_frame="scene", **common)
+    rm, _ = _render(scene, storage="packed", packing_frame="mesh", **common)
+    boxes = rm.packing_boxes(rm.settings)
+    assert len(boxes) == min(n_meshes, 16)
+    assert [b[0] for b in boxes] == sorted(b[0] for b in boxes)
+    words = rm.read_texture("tri_packed")
+    tri = rm.read_texture("tri_id").astype(np.int64) - 1
+    covered = tri >= 0
+    positions, indices, _ = scene.merged()
+    rel = (positions - np.asarray(rm.camera.eye)).astype(np.float32)
+    expected = pack_triangles(rel[indices[tri[covered]]], tri[covered], boxes, rm.settings.bits)
+    assert np.array_equal(words[covered], expected)
+    mask = rf.surface()[0]
+    err_scene = float(np.abs(rs.ao() - rf.ao())[mask].mean())
+    err_mesh = float(np.abs(rm.ao() - rf.ao())[mask].mean())
+    # (from the 16th mesh on the spheres share one box: less gained)
+    assert err_mesh < (0.5 if n_meshes <= 16 else 0.9) * err_scene, (err_mesh, err_scene)
+    # a sphere's own box bounds its pixels' ray offset: a tenth of the scene box's here
+    offsets = rm.box_offsets(rm.settings)
+    assert max(offsets[1:]) < 0.1 * rs.self_offset(rs.settings)
+    per_pixel = rm.pixel_offsets(rm.settings)
+    assert per_pixel.shape == mask.shape and set(np.unique(per_pixel)) <= set(offsets)
 
 
 def test_fixed_seed_is_deterministic():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from wgpu_psrao.shaders import preprocess
-from wgpu_psrao.structs import _TYPES, ALL_STRUCTS
+from wgpu_psrao.structs import _TYPES, ALL_STRUCTS, type_info
 
 pytestmark = pytest.mark.gpu
 
@@ -15,6 +15,10 @@ pytestmark = pytest.mark.gpu
 def _component_exprs(spec):
     exprs = []
     for name, ftype, _ in spec.fields:
+        if ftype.startswith("array<"):
+            n, count = type_info(ftype)[3]
+            exprs += [f"bitcast<u32>(s.{name}[{i}][{c}])" for i in range(n) for c in range(count)]
+            continue
         count = _TYPES[ftype][3]
         if ftype.startswith("atomic"):
             exprs.append(f"bitcast<u32>(atomicLoad(&s.{name}))")

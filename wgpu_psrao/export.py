@@ -231,6 +231,21 @@ def metadata(renderer, frame, settings) -> dict:
             "min_camera_relative": params["box_min"][:3].tolist(),
             "extent": params["box_extent"][:3].tolist(),
         },
+        # the boxes the packed storage quantizes in (--packing-frame): the scene's one,
+        # or one per mesh from its first triangle on (the id word's high bits say which)
+        # (and each box's self_offset: with a box per mesh, psrao offsets a pixel's rays
+        # by its own mesh's box's)
+        "packing_boxes": [
+            {
+                "first_triangle": int(first),
+                "min_camera_relative": lo.tolist(),
+                "extent": e.tolist(),
+                "self_offset": off,
+            }
+            for (first, lo, e), off in zip(
+                renderer.packing_boxes(settings), renderer.box_offsets(settings), strict=False
+            )
+        ],
         "triangle_count": renderer.triangle_count,
         "gpu_memory_bytes": frame.gpu_memory_bytes,
         "gpu_memory_total_bytes": sum(frame.gpu_memory_bytes.values()),

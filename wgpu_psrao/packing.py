@@ -53,3 +53,34 @@ def unpack_vertices(w: np.ndarray, box_min, extent, bits) -> np.ndarray:
 def quantization_step(extent, bits) -> np.ndarray:
     """World-space size of one quantization step per axis."""
     return np.asarray(extent, np.float64) / np.array([field_mask(int(k)) for k in bits], np.float64)
+
+
+#: the fourth packed word: the triangle's id + 1 in its low ID_BITS, with
+#: --packing-frame mesh its packing box's index above them (lib_pack.wgsl)
+ID_BITS = 28
+ID_MASK = (1 << ID_BITS) - 1
+
+
+def box_of_triangles(tri: np.ndarray, firsts) -> np.ndarray:
+    """The packing box of each triangle index: the last box whose first triangle is at
+    or below it (renderer.packing_boxes lists the boxes by increasing first triangle)."""
+    return np.searchsorted(np.asarray(firsts, np.int64), np.asarray(tri, np.int64), "right") - 1
+
+
+def pack_triangles(tri_rel: np.ndarray, tri: np.ndarray, boxes, bits) -> np.ndarray:
+    """(N, 3, 3) float32 camera-relative triangles of indices ``tri`` -> (N, 4) uint32
+    words as the GPU stores them, ``boxes`` as renderer.packing_boxes gives them: one
+    box (the scene's) leaves the id word the id + 1 alone; several add the box index."""
+    firsts = [b[0] for b in boxes]
+    k = box_of_triangles(tri, firsts) if len(boxes) > 1 else np.zeros(len(tri), np.int64)
+    out = np.zeros((len(tri), 4), np.uint32)
+    for j, (_, lo, ext) in enumerate(boxes):
+        sel = k == j
+        inv = (1.0 / np.asarray(ext, np.float64)).astype(np.float32)
+        for v in range(3):
+            out[sel, v] = pack_vertices(tri_rel[sel, v], lo, inv, bits)
+    word = np.asarray(tri, np.int64) + 1
+    if len(boxes) > 1:
+        word |= k << ID_BITS
+    out[:, 3] = word.astype(np.uint32)
+    return out

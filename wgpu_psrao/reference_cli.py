@@ -84,7 +84,7 @@ def reference_for_renderer(
         falloff=settings.falloff,
         seed=seed,
         progress=progress,
-        min_offset=renderer.self_offset(settings),
+        min_offset=renderer.pixel_offsets(settings),
     )
     return result, mask
 

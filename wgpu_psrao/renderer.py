@@ -58,13 +58,13 @@ from .passes import (
     SurfacePass,
     TrianglePass,
 )
-from .passes.base import layout_entry
+from .passes.base import layout_entry, unique
 from .passes.hiz import hiz_levels, hiz_size
 from .requirements import check_plan
 from .scene import Scene
 from .settings import NOISES, STAGES, Settings
 from .shaders import compile_shader
-from .structs import FRAME_PARAMS, MARCH_STATS
+from .structs import FRAME_PARAMS, MARCH_STATS, PACK_BOXES
 
 SUBMIT_MODES = ("auto", "frame", "pass")
 #: bytes of a vertex in the positions buffer: a vec4f (lib_mesh.wgsl), w unused
@@ -202,6 +202,7 @@ class Renderer:
         self.camera = scene.camera
         self._positions64 = positions
         self._bounds = (positions.min(axis=0), positions.max(axis=0))
+        self._mesh_bounds = mesh_bounds(positions, indices, offsets)
         self.triangle_count = int(indices.shape[0])
         self.mesh_offsets = offsets
         self.res.buffer(
@@ -249,10 +250,23 @@ class Renderer:
     # --------------------------------------------------------------- uniforms
     def packing_frame(self) -> tuple[np.ndarray, np.ndarray]:
         """Box holding every vertex, camera-relative, as float32 (min, extent)."""
+        return self._packing_box(*self._bounds)
+
+    def packing_boxes(self, settings: Settings) -> list[tuple[int, np.ndarray, np.ndarray]]:
+        """The packed storage's quantization boxes as (first triangle, min, extent),
+        camera-relative float32, by increasing first triangle: with --packing-frame
+        scene the one box around every vertex (the thesis' frame, packing_frame), with
+        mesh one per mesh around its own vertices, the meshes from the PACK_BOXES-th on
+        sharing the last (lib_pack.wgsl, ps_pack_box, finds a triangle's box)."""
+        if settings.packing_frame == "scene" or not self._mesh_bounds:
+            return [(0, *self.packing_frame())]
+        return [(first, *self._packing_box(lo, hi)) for first, lo, hi in self._mesh_bounds]
+
+    def _packing_box(self, lo_world, hi_world) -> tuple[np.ndarray, np.ndarray]:
         eye = np.asarray(self.camera.eye, dtype=np.float64)
         # min(p - eye) == fl(min(p) - eye): subtraction is monotonic, so the world
         # bounds (computed once per scene) give the camera-relative ones exactly.
-        lo, hi = self._bounds[0] - eye, self._bounds[1] - eye
+        lo, hi = lo_world - eye, hi_world - eye
         span = hi - lo
         # A flat scene has zero extent along an axis; keep the box non-degenerate.
         span = np.maximum(span, max(span.max(), 1e-30) * 1e-6)
@@ -280,13 +294,41 @@ class Renderer:
         (robustness.md, "Self-intersection"). Plus float32 rounding of the largest
         camera-relative coordinate (2^-21 relative, a few ulp).
         """
+        return max(self.box_offsets(settings))
+
+    def box_offsets(self, settings: Settings) -> list[float]:
+        """self_offset per packing box (packing_boxes): with --packing-frame mesh a
+        pixel's own mesh's box bounds how far its shading point and its mesh's
+        neighbouring triangles move, so psrao's march offsets a pixel by its own box's
+        (lib_march.wgsl, ps_pixel_offset); self_offset, the largest, is every other
+        pass's and a scene frame's."""
         lo, ext = self.packing_frame()
         float_term = float(2.0**-21 * max(np.abs(lo).max(), np.abs(lo + ext).max()))
         if settings.storage != "packed":
-            return float_term
+            return [float_term]
         levels = np.array([2.0**k - 1 for k in settings.bits])
-        step = ext.astype(np.float64) / levels
-        return float(np.linalg.norm(step)) + float_term
+        steps = [e.astype(np.float64) / levels for _, _, e in self.packing_boxes(settings)]
+        return [float(np.linalg.norm(step)) + float_term for step in steps]
+
+    def pixel_offsets(self, settings: Settings) -> float | np.ndarray:
+        """The last frame's secondary-ray offset per pixel, as psrao's march takes it
+        (the reference's min_offset): self_offset, or with a box per mesh each covered
+        pixel's own box's (box_offsets) from the raster's triangle ids."""
+        offsets = self.box_offsets(settings)
+        if settings.storage != "packed" or len(offsets) == 1:
+            return offsets[0]
+        from .packing import ID_MASK, box_of_triangles
+
+        if "tri_id" in self.res:
+            ids = self.read_texture("tri_id").astype(np.int64)
+        else:
+            ids = (self.read_texture("tri_packed")[..., 3] & np.uint32(ID_MASK)).astype(np.int64)
+        g = self.guard_band(settings)
+        if g:
+            ids = ids[g:-g, g:-g]
+        firsts = [b[0] for b in self.packing_boxes(settings)]
+        k = box_of_triangles(np.maximum(ids - 1, 0), firsts)
+        return np.where(ids > 0, np.asarray(offsets)[k], max(offsets))
 
     def guard_band(self, settings: Settings) -> int:
         """The guard band in texels: the setting, or for -1 (auto) the AO radius
@@ -329,6 +371,17 @@ class Renderer:
         light = np.asarray(self.scene.light_dir, dtype=np.float64)
         u["light_dir"][:3] = light / np.linalg.norm(light)
         u["bits"][:3] = settings.bits
+        if settings.storage == "packed" and settings.packing_frame == "mesh":
+            boxes = self.packing_boxes(settings)
+            u["pack_count"] = len(boxes)
+            for k, ((first, box_lo, box_ext), off) in enumerate(
+                zip(boxes, self.box_offsets(settings), strict=True)
+            ):
+                u["pack_first"][k // 4][k % 4] = first
+                u["pack_min"][k][3] = off  # the box's self_offset (ps_pixel_offset)
+                u["pack_min"][k][:3] = box_lo
+                u["pack_extent"][k][:3] = box_ext
+                u["pack_inv_extent"][k][:3] = (1.0 / box_ext.astype(np.float64)).astype(np.float32)
         u["size"] = (w + 2 * g, h + 2 * g)  # the render grid
         u["guard"] = g
         u["samples"], u["radius"] = settings.samples, settings.radius
@@ -360,6 +413,7 @@ class Renderer:
         return self._modules[key]
 
     def bind_group_layout(self, bindings, visibility: int):
+        bindings = unique(bindings)
         key = (tuple(bindings), visibility)
         if key not in self._layouts:
             self._layouts[key] = self.device.create_bind_group_layout(
@@ -379,7 +433,7 @@ class Renderer:
     def bind_group(self, p: Pass, plan: FramePlan, pipeline, views: dict | None = None):
         """The bind group of a pass's bindings; ``views`` gives a texture's view
         arguments (e.g. one mip of the depth pyramid) by resource name."""
-        bindings = p.bindings(plan)
+        bindings = unique(p.bindings(plan))
         views = views or {}
         # keyed by the live creation of every bound resource: a re-created buffer or
         # texture (a resize, a new scene, a pass's own buffers) gets a new bind group
@@ -574,7 +628,7 @@ class Renderer:
     def _signature(self, name: str, plan: FramePlan, s: Settings, upstream: tuple) -> tuple:
         stage = self.pass_for(name, plan).stage
         if name == "triangle":
-            bits = s.bits if plan.storage == "packed" else None
+            bits = (s.bits, s.packing_frame) if plan.storage == "packed" else None
             return (
                 self._geometry_version,
                 self.camera,
@@ -859,6 +913,22 @@ def texture_shape(name: str, plan: FramePlan) -> tuple[tuple[int, int], int]:
 def _texture_bytes(name: str, plan: FramePlan) -> int:
     shape, mips = texture_shape(name, plan)
     return texture_bytes(shape, TEXTURES[name], mips)
+
+
+def mesh_bounds(positions: np.ndarray, indices: np.ndarray, offsets) -> list[tuple]:
+    """Per mesh (the meshes from the PACK_BOXES-th on as one), the world bounds of the
+    vertices its triangles use: (first triangle, min, max), float64; meshes without
+    triangles are left out."""
+    out = []
+    firsts = [int(o) for o in offsets[:-1]]
+    ends = [int(o) for o in offsets[1:]]
+    if len(firsts) > PACK_BOXES:
+        firsts, ends = firsts[:PACK_BOXES], [*ends[: PACK_BOXES - 1], ends[-1]]
+    for first, end in zip(firsts, ends, strict=True):
+        if end > first:
+            p = positions[indices[first:end].reshape(-1)]
+            out.append((first, p.min(axis=0), p.max(axis=0)))
+    return out
 
 
 def weld(positions: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -19,6 +19,7 @@ from typing import Any
 from .errors import culprit
 
 STORAGE_MODES = ("packed", "float", "triangle-id")
+PACKING_FRAMES = ("mesh", "scene")
 FALLOFFS = ("none", "linear", "quadratic")
 VIEWS = (
     "final",
@@ -104,6 +105,14 @@ class Settings:
         units="bits per axis",
         stage="triangle",
         help="packed storage: bits for x, y, z of each vertex (each >= 1, sum <= 32)",
+    )
+    packing_frame: str = setting(
+        "mesh",
+        choices=PACKING_FRAMES,
+        stage="triangle",
+        help="packed storage: the box its vertices are quantized in: mesh (each mesh's own "
+        "box, the 16th mesh on sharing one: fine steps for a small dense mesh in a large "
+        "scene) or scene (one box around every vertex, the thesis' frame)",
     )
     samples: int = setting(
         16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"

@@ -32,6 +32,20 @@ def _round_up(x: int, a: int) -> int:
     return (x + a - 1) // a * a
 
 
+def type_info(ftype: str) -> tuple[int, int, str, tuple[int, ...]]:
+    """(size, align, numpy base type, numpy shape) of a WGSL type of _TYPES, or of a
+    fixed-size ``array<T, N>`` of a 16-byte vector type (its stride is the vector's
+    size, as WGSL's uniform address space requires)."""
+    if ftype.startswith("array<"):
+        elem, n = (x.strip() for x in ftype[len("array<") : -1].split(","))
+        size, align, base, count = _TYPES[elem]
+        assert size == align == 16, "uniform arrays of 16-byte vectors only"
+        return size * int(n), align, base, (int(n), count)
+    size, align, base, count = _TYPES[ftype]
+    shape = (4, 4) if ftype == "mat4x4f" else ((count,) if count > 1 else ())
+    return size, align, base, shape
+
+
 @dataclass(frozen=True)
 class StructSpec:
     name: str
@@ -40,7 +54,7 @@ class StructSpec:
     def layout(self) -> tuple[list[tuple[str, str, int]], int]:
         offset, align_max, out = 0, 1, []
         for fname, ftype, _ in self.fields:
-            size, align, _, _ = _TYPES[ftype]
+            size, align, _, _ = type_info(ftype)
             offset = _round_up(offset, align)
             out.append((fname, ftype, offset))
             offset += size
@@ -52,14 +66,9 @@ class StructSpec:
         fields, size = self.layout()
         names, formats, offsets = [], [], []
         for fname, ftype, off in fields:
-            _, _, base, count = _TYPES[ftype]
+            _, _, base, shape = type_info(ftype)  # a mat4x4f is [column][row]
             names.append(fname)
-            if ftype == "mat4x4f":
-                formats.append((base, (4, 4)))  # column-major: [column][row]
-            elif count > 1:
-                formats.append((base, (count,)))
-            else:
-                formats.append(base)
+            formats.append((base, shape) if shape else base)
             offsets.append(off)
         return np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": size})
 
@@ -73,6 +82,10 @@ class StructSpec:
     def zeros(self) -> np.ndarray:
         return np.zeros((), dtype=self.dtype)
 
+
+#: packing boxes of --packing-frame mesh: one per mesh, the meshes from the 16th on
+#: sharing the last (lib_pack.wgsl, renderer.packing_boxes)
+PACK_BOXES = 16
 
 # Numeric settings of a frame: one uniform buffer read by every pass.
 # Positions on the GPU are camera-relative (world minus eye, done in float64 on
@@ -110,6 +123,11 @@ FRAME_PARAMS = StructSpec(
         ("noise", "u32", "per-pixel noise: 0 white, 1 interleaved (read from ps_frame_counts)"),
         ("lattice_g", "u32", "--directions lattice: generator g of the rank-1 lattice"),
         ("lattice_basis", "vec4i", "and its reduced basis b1 (xy), b2 (zw), units of 1/samples"),
+        ("pack_count", "u32", "--packing-frame mesh: packing boxes in pack_*; 0: box_* alone"),
+        ("pack_first", f"array<vec4u, {PACK_BOXES // 4}>", "box k's first triangle, [k/4][k%4]"),
+        ("pack_min", f"array<vec4f, {PACK_BOXES}>", "box k's minimum corner (w: its self_offset)"),
+        ("pack_extent", f"array<vec4f, {PACK_BOXES}>", "box k's extent per axis (> 0)"),
+        ("pack_inv_extent", f"array<vec4f, {PACK_BOXES}>", "1 / pack_extent, in float64"),
     ),
 )
 

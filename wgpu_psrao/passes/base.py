@@ -18,9 +18,10 @@ class Binding:
 
 
 def storage_bindings(storage: str) -> list[Binding]:
-    """Bindings of the triangle storage as read by storage_<mode>.wgsl."""
+    """Bindings of the triangle storage as read by storage_<mode>.wgsl (packed: with the
+    frame as storage, where lib_pack.wgsl reads the packing boxes)."""
     if storage == "packed":
-        return [Binding(10, "tri_packed", "tex_uint")]
+        return [Binding(10, "tri_packed", "tex_uint"), FRAME_COUNTS_BINDING]
     if storage == "float":
         return [
             Binding(10, "tri_v0", "tex_float"),
@@ -36,10 +37,16 @@ def store_bindings(storage: str, prefix: str = "", first: int = 50) -> list[Bind
     apart), the back layer's with ``prefix``; from binding ``first`` (56: the back
     layer's beside the front's, STORE_BACK)."""
     if storage == "packed":
-        return [Binding(first, prefix + "tri_packed", "store_rgba32uint")]
+        return [Binding(first, prefix + "tri_packed", "store_rgba32uint"), FRAME_COUNTS_BINDING]
     if storage == "float":
         return [Binding(first + k, f"{prefix}tri_v{k}", "store_rgba32float") for k in range(3)]
     return []
+
+
+def unique(bindings: list[Binding]) -> list[Binding]:
+    """``bindings`` with each index once (the first): helpers such as storage_bindings
+    and a pass's own list may both name the frame's storage view."""
+    return list({b.index: b for b in bindings}.values())
 
 
 FRAME_BINDING = Binding(0, "frame", "uniform")

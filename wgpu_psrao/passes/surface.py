@@ -33,9 +33,9 @@ class SurfacePass(ComputePass):
             out += resolve_bindings(plan.storage, self.prefix)
         else:
             for b in storage_bindings(plan.storage):
-                mesh = b.resource in ("positions", "indices")
+                shared = b.resource in ("positions", "indices", "frame")  # not the layer's own
                 out.append(
-                    Binding(b.index, b.resource if mesh else self.prefix + b.resource, b.kind)
+                    Binding(b.index, b.resource if shared else self.prefix + b.resource, b.kind)
                 )
         if self.resolves_back(plan):
             out += fused_back_bindings(plan.storage)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import FRAME_BINDING, MESH_BINDINGS, Binding, Pass, scene_buffer
+from .base import FRAME_BINDING, FRAME_COUNTS_BINDING, MESH_BINDINGS, Binding, Pass, scene_buffer
 
 # colour targets of each storage mode: (resource, format)
 TARGETS = {
@@ -46,6 +46,8 @@ class TrianglePass(Pass):
 
     def bindings(self, plan):
         out = [FRAME_BINDING, *MESH_BINDINGS, *([CORNER_NORMALS_BINDING] if plan.smooth else [])]
+        if plan.raster_storage == "packed":  # the fragment stage packs: lib_pack's boxes
+            out.append(FRAME_COUNTS_BINDING)
         return out + ([SOLID_BINDING, BACK_KEY_BUFFER] if self.keeps_back_candidates(plan) else [])
 
     def defines(self, plan):

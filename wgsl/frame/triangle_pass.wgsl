@@ -178,7 +178,7 @@ fn fs_main(f: FsIn) -> PackedOut {
 //!endif
     let tri = ps_mesh_triangle(triangle_index(f));
     var out: PackedOut;
-    out.words = ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
+    out.words = ps_pack_triangle_in_box(tri);
 //!if SMOOTH
     out.shading = shading_normal(f);
 //!endif

@@ -62,19 +62,51 @@ fn ps_unpack_vertex(w: u32, box_min: vec3f, extent: vec3f, bits: vec3u) -> vec3f
     return box_min + extent * u;
 }
 
-// A texel's four words as the triangle they store, in the frame's box and bits (the
-// passes that pack a triangle in compute decode it as a later pass would load it).
+// With --packing-frame mesh (renderer.packing_boxes) each mesh has its own box,
+// and the fourth word holds the triangle's id + 1 in its low PS_ID_BITS and its
+// box's index above them, so that the unpack, at every step of the march, reads
+// the box without a search. With the scene's one box (pack_count = 0) the high
+// bits are 0: the words of the thesis' frame, bit for bit.
+const PS_ID_BITS: u32 = 28u;
+const PS_ID_MASK: u32 = 0x0fffffffu;
+
+// The packed words of a triangle (its id + 1 and box in the fourth), in its box:
+// with a box per mesh, the last whose first triangle is at or below the triangle's.
+fn ps_pack_triangle_in_box(tri: PsTri) -> vec4u {
+    let count = min(ps_frame_counts.pack_count, 16u);
+    if (count == 0u || tri.id == 0u) {
+        return ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
+    }
+    let t = tri.id - 1u;
+    var k = 0u;
+    for (var i = 1u; i < count; i++) {
+        if (t >= ps_frame_counts.pack_first[i >> 2u][i & 3u]) {
+            k = i;
+        }
+    }
+    var words = ps_pack_triangle(tri, ps_frame_counts.pack_min[k].xyz, ps_frame_counts.pack_inv_extent[k].xyz, ps_frame.bits.xyz);
+    words.w = tri.id | (k << PS_ID_BITS);
+    return words;
+}
+
+// A texel's four words as the triangle they store, in its box and the frame's bits
+// (the passes that pack a triangle in compute decode it as a later pass would load it).
 fn ps_unpack_triangle(w: vec4u) -> PsTri {
     if (w.w == 0u) {
         return ps_empty_tri();
     }
-    let lo = ps_frame.box_min.xyz;
-    let ext = ps_frame.box_extent.xyz;
+    var lo = ps_frame.box_min.xyz;
+    var ext = ps_frame.box_extent.xyz;
+    if (ps_frame_counts.pack_count != 0u) {
+        let k = min(w.w >> PS_ID_BITS, 15u);
+        lo = ps_frame_counts.pack_min[k].xyz;
+        ext = ps_frame_counts.pack_extent[k].xyz;
+    }
     let bits = ps_frame.bits.xyz;
     return PsTri(
         ps_unpack_vertex(w.x, lo, ext, bits),
         ps_unpack_vertex(w.y, lo, ext, bits),
         ps_unpack_vertex(w.z, lo, ext, bits),
-        w.w,
+        w.w & PS_ID_MASK,
     );
 }

@@ -40,7 +40,7 @@ fn ps_stored_words(tri: PsTri) -> vec4u {
     if (tri.id == 0u) {
         return vec4u(0u);
     }
-    return ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
+    return ps_pack_triangle_in_box(tri);
 }
 
 // A float storage texel of vertex v: w = 1 where a triangle is, all zero where none.

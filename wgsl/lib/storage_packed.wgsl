@@ -12,5 +12,5 @@ fn ps_load_triangle(texel: vec2i) -> PsTri {
 
 // The triangle id + 1 alone (0: empty), for marches that test a triangle once.
 fn ps_load_id(texel: vec2i) -> u32 {
-    return textureLoad(ps_tri_packed, texel, 0).w;
+    return textureLoad(ps_tri_packed, texel, 0).w & PS_ID_MASK;  // lib_pack.wgsl
 }

@@ -58,6 +58,23 @@ fn ps_march_end(o: vec3f, w: vec3f, r: f32, clip_o: vec4f, s0: vec2f, fsize: vec
     return PsMarchEnd(reach, clip_e, se, ps_clip_to_rect(s0, se, fsize));
 }
 
+// The secondary-ray offset of a pixel whose stored triangle is id (+ 1): the frame's
+// self_offset, or with a packing box per mesh (pack_count > 0, packed storage only)
+// its own box's, kept in the box's pack_min.w; plus float32 rounding at |p|.
+fn ps_pixel_offset(id: u32, p: vec3f) -> f32 {
+    let count = min(ps_frame_counts.pack_count, 16u);
+    if (count == 0u || id == 0u) {
+        return ps_origin_offset(p);
+    }
+    var k = 0u;
+    for (var i = 1u; i < count; i++) {
+        if (id - 1u >= ps_frame_counts.pack_first[i >> 2u][i & 3u]) {
+            k = i;
+        }
+    }
+    return ps_frame_counts.pack_min[k].w + 4.0e-7 * max(abs(p.x), max(abs(p.y), abs(p.z)));
+}
+
 // What every direction of one pixel shares, in either march.
 struct PsAoRay {
     o: vec3f,  // the origin, offset along the normal
@@ -75,8 +92,10 @@ struct PsAoRay {
 fn ps_ao_ray(gid: vec3u, px: PsAoPixel) -> PsAoRay {
     let p = px.position.xyz;
     let n = px.normal.xyz;
-    // Offset along the geometric normal by the error bound (lib_frame.wgsl).
-    let o = p + n * ps_origin_offset(p);
+    // Offset along the geometric normal by the error bound (lib_frame.wgsl), with a
+    // packing box per mesh the bound of the pixel's own mesh's box (renderer.box_offsets).
+    let own_id = ps_load_id(px.texel);
+    let o = p + n * ps_pixel_offset(own_id, p);
     let clip_o = ps_frame.view_proj * vec4f(o, 1.0);
     let h = ps_hash3(gid.x, gid.y, ps_frame.seed);
     // --adaptive marches only the first direction where a tile is open: with the
@@ -94,7 +113,7 @@ fn ps_ao_ray(gid: vec3u, px: PsAoPixel) -> PsAoRay {
         ps_clip_to_pixel(clip_o, vec2f(ps_frame.size)),
         ps_pixel_shift(gid.xy, ps_frame.seed, ps_frame_counts.noise),
         h,
-        ps_load_id(px.texel),
+        own_id,
         max(ps_frame_counts.steps, 1u),
         start,
     );

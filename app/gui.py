@@ -163,9 +163,13 @@ class GuiApp:
     def reference_key(self) -> tuple:
         return reference_key(self.renderer, self.render_settings())
 
-    def quantization_step(self, bits) -> np.ndarray:
-        _, ext = self.renderer.packing_frame()
-        return ext.astype(np.float64) / np.array([2.0**k - 1 for k in bits])
+    def quantization_step(self, bits) -> tuple[np.ndarray, int]:
+        """The coarsest packing box's quantization step per axis at ``bits``, and how
+        many boxes the packing frame has (renderer.packing_boxes)."""
+        boxes = self.renderer.packing_boxes(self.settings.replace(storage="packed"))
+        levels = np.array([2.0**k - 1 for k in bits])
+        steps = [ext.astype(np.float64) / levels for *_, ext in boxes]
+        return max(steps, key=lambda s: float(np.linalg.norm(s))), len(boxes)
 
     def scene_name(self) -> str:
         src = self.renderer.scene.source

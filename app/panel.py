@@ -129,12 +129,15 @@ class Inspector:
                 bits = list(balance_bits(tuple(bits), axis))
         if tuple(bits) != s.bits:
             changes["bits"] = tuple(bits)
-        step = self.app.quantization_step(tuple(bits))
+        step, boxes = self.app.quantization_step(tuple(bits))
         imgui.text(f"sum {sum(bits)}; step {step[0]:.2g}, {step[1]:.2g}, {step[2]:.2g} world u")
         imgui.set_item_tooltip(
-            "quantization step per axis: extent of the packing box / (2^k - 1); "
-            f"|step| = {np.linalg.norm(step):.3g} is also the secondary-ray offset"
+            "quantization step per axis: extent of the packing box / (2^k - 1); with a "
+            f"box per mesh ({boxes} boxes) the coarsest box's. |step| = "
+            f"{np.linalg.norm(step):.3g} is also the secondary-ray offset (with a box per "
+            "mesh, each pixel's own box's)"
         )
+        self._setting("packing_frame", changes)
         imgui.end_disabled()
 
     # ----------------------------------------------------------------- draw

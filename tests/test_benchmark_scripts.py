@@ -25,6 +25,7 @@ CASES = [
     ("front_gaps.py", ["no_such_runs.csv"], "no_such_runs.csv"),
     ("front_gaps.py", ["x.csv", "--without-blur-radii", "3,a"], "--without-blur-radii"),
     ("half_res.py", ["no_such_runs.csv"], "no_such_runs.csv"),
+    ("compare_runs.py", ["no_such_old.csv", "x.csv"], "no_such_old.csv"),
 ]
 
 
@@ -86,3 +87,27 @@ def test_in_turn_passes_lists_every_pass_after_the_table():
     assert line.startswith("- open, method=gtao")
     for name in ("triangle", "surface", "ao", "blur_x", "blur_y"):
         assert f"{name} " in line
+
+
+def test_compare_runs_reads_a_run_against_itself(tmp_path):
+    """Two copies of one run: every configuration pairs, every MAE ratio is 1."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).parent.parent
+    rows = (here / "docs" / "figures" / "bench_runs_full.csv").read_text().splitlines()
+    small = tmp_path / "run.csv"
+    small.write_text("\n".join(rows[:400]) + "\n")
+    proc = subprocess.run(
+        [sys.executable, str(here / "benchmarks" / "compare_runs.py"), str(small), str(small)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].endswith("with the same MAE")
+    n, same = lines[0].split()[0], lines[0].split()[-5]
+    assert n == same and int(n) > 0
+    assert all(": 1.000 (1.000-1.000)" in line for line in lines if line.startswith("- "))

@@ -166,9 +166,10 @@ class GuiApp:
     def quantization_step(self, bits) -> tuple[np.ndarray, int]:
         """The coarsest packing box's quantization step per axis at ``bits``, and how
         many boxes the packing frame has (renderer.packing_boxes)."""
+        from wgpu_psrao.packing import quantization_step
+
         boxes = self.renderer.packing_boxes(self.settings.replace(storage="packed"))
-        levels = np.array([2.0**k - 1 for k in bits])
-        steps = [ext.astype(np.float64) / levels for *_, ext in boxes]
+        steps = [quantization_step(ext, bits) for *_, ext in boxes]
         return max(steps, key=lambda s: float(np.linalg.norm(s))), len(boxes)
 
     def scene_name(self) -> str:

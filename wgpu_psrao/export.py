@@ -243,7 +243,7 @@ def metadata(renderer, frame, settings) -> dict:
                 "self_offset": off,
             }
             for (first, lo, e), off in zip(
-                renderer.packing_boxes(settings), renderer.box_offsets(settings), strict=False
+                renderer.packing_boxes(settings), renderer.box_offsets(settings), strict=True
             )
         ],
         "triangle_count": renderer.triangle_count,

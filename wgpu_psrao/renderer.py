@@ -44,6 +44,7 @@ from .gpu import (
     texture_bytes,
 )
 from .lattice import lattice
+from .packing import ID_MASK, box_of_triangles, quantization_step
 from .passes import (
     AO_PASSES,
     AccumulatePass,
@@ -257,7 +258,7 @@ class Renderer:
         camera-relative float32, by increasing first triangle: with --packing-frame
         scene the one box around every vertex (the thesis' frame, packing_frame), with
         mesh one per mesh around its own vertices, the meshes from the PACK_BOXES-th on
-        sharing the last (lib_pack.wgsl, ps_pack_box, finds a triangle's box)."""
+        sharing the last (lib_frame.wgsl, ps_pack_box_of, finds a triangle's box)."""
         if settings.packing_frame == "scene" or not self._mesh_bounds:
             return [(0, *self.packing_frame())]
         return [(first, *self._packing_box(lo, hi)) for first, lo, hi in self._mesh_bounds]
@@ -304,10 +305,10 @@ class Renderer:
         pass's and a scene frame's."""
         lo, ext = self.packing_frame()
         float_term = float(2.0**-21 * max(np.abs(lo).max(), np.abs(lo + ext).max()))
+        boxes = self.packing_boxes(settings)
         if settings.storage != "packed":
-            return [float_term]
-        levels = np.array([2.0**k - 1 for k in settings.bits])
-        steps = [e.astype(np.float64) / levels for _, _, e in self.packing_boxes(settings)]
+            return [float_term] * len(boxes)
+        steps = [quantization_step(e, settings.bits) for _, _, e in boxes]
         return [float(np.linalg.norm(step)) + float_term for step in steps]
 
     def pixel_offsets(self, settings: Settings) -> float | np.ndarray:
@@ -317,7 +318,6 @@ class Renderer:
         offsets = self.box_offsets(settings)
         if settings.storage != "packed" or len(offsets) == 1:
             return offsets[0]
-        from .packing import ID_MASK, box_of_triangles
 
         if "tri_id" in self.res:
             ids = self.read_texture("tri_id").astype(np.int64)
@@ -371,12 +371,11 @@ class Renderer:
         light = np.asarray(self.scene.light_dir, dtype=np.float64)
         u["light_dir"][:3] = light / np.linalg.norm(light)
         u["bits"][:3] = settings.bits
+        offsets = self.box_offsets(settings)
         if settings.storage == "packed" and settings.packing_frame == "mesh":
             boxes = self.packing_boxes(settings)
             u["pack_count"] = len(boxes)
-            for k, ((first, box_lo, box_ext), off) in enumerate(
-                zip(boxes, self.box_offsets(settings), strict=True)
-            ):
+            for k, ((first, box_lo, box_ext), off) in enumerate(zip(boxes, offsets, strict=True)):
                 u["pack_first"][k // 4][k % 4] = first
                 u["pack_min"][k][3] = off  # the box's self_offset (ps_pixel_offset)
                 u["pack_min"][k][:3] = box_lo
@@ -386,7 +385,7 @@ class Renderer:
         u["guard"] = g
         u["samples"], u["radius"] = settings.samples, settings.radius
         u["steps"] = settings.effective_steps
-        u["self_offset"] = self.self_offset(settings)
+        u["self_offset"] = max(offsets)  # self_offset, from the boxes computed once
         u["seed"] = settings.seed
         u["noise"] = NOISES.index(settings.noise)
         lat = lattice(max(settings.samples, 1))

@@ -33,5 +33,26 @@ fn ps_half_grid_size() -> vec2u {
 // error bound of the stored geometry (self_offset, from the CPU: quantization
 // and float32 rounding of the scene) plus float32 rounding at |p| (a few ulp).
 fn ps_origin_offset(p: vec3f) -> f32 {
-    return ps_frame.self_offset + 4.0e-7 * max(abs(p.x), max(abs(p.y), abs(p.z)));
+    return ps_frame.self_offset + ps_rounding_offset(p);
+}
+
+// float32 rounding at camera-relative point p (a few ulp), the part of every ray
+// offset that the stored geometry's bound does not hold.
+fn ps_rounding_offset(p: vec3f) -> f32 {
+    return 4.0e-7 * max(abs(p.x), max(abs(p.y), abs(p.z)));
+}
+
+// With --packing-frame mesh (pack_count > 0, renderer.packing_boxes): the packing
+// box of the triangle with id + 1 = `id`, the last box whose first triangle is at or
+// below it. The pack (lib_pack.wgsl) and psrao's ray offset (lib_march.wgsl) search
+// with it; the unpack reads the box from the id word instead.
+fn ps_pack_box_of(id: u32) -> u32 {
+    let count = min(ps_frame_counts.pack_count, 16u);
+    var k = 0u;
+    for (var i = 1u; i < count; i++) {
+        if (id - 1u >= ps_frame_counts.pack_first[i >> 2u][i & 3u]) {
+            k = i;
+        }
+    }
+    return k;
 }

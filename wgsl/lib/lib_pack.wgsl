@@ -73,17 +73,10 @@ const PS_ID_MASK: u32 = 0x0fffffffu;
 // The packed words of a triangle (its id + 1 and box in the fourth), in its box:
 // with a box per mesh, the last whose first triangle is at or below the triangle's.
 fn ps_pack_triangle_in_box(tri: PsTri) -> vec4u {
-    let count = min(ps_frame_counts.pack_count, 16u);
-    if (count == 0u || tri.id == 0u) {
+    if (ps_frame_counts.pack_count == 0u || tri.id == 0u) {
         return ps_pack_triangle(tri, ps_frame.box_min.xyz, ps_frame.box_inv_extent.xyz, ps_frame.bits.xyz);
     }
-    let t = tri.id - 1u;
-    var k = 0u;
-    for (var i = 1u; i < count; i++) {
-        if (t >= ps_frame_counts.pack_first[i >> 2u][i & 3u]) {
-            k = i;
-        }
-    }
+    let k = ps_pack_box_of(tri.id);
     var words = ps_pack_triangle(tri, ps_frame_counts.pack_min[k].xyz, ps_frame_counts.pack_inv_extent[k].xyz, ps_frame.bits.xyz);
     words.w = tri.id | (k << PS_ID_BITS);
     return words;

@@ -62,17 +62,10 @@ fn ps_march_end(o: vec3f, w: vec3f, r: f32, clip_o: vec4f, s0: vec2f, fsize: vec
 // self_offset, or with a packing box per mesh (pack_count > 0, packed storage only)
 // its own box's, kept in the box's pack_min.w; plus float32 rounding at |p|.
 fn ps_pixel_offset(id: u32, p: vec3f) -> f32 {
-    let count = min(ps_frame_counts.pack_count, 16u);
-    if (count == 0u || id == 0u) {
+    if (ps_frame_counts.pack_count == 0u || id == 0u) {
         return ps_origin_offset(p);
     }
-    var k = 0u;
-    for (var i = 1u; i < count; i++) {
-        if (id - 1u >= ps_frame_counts.pack_first[i >> 2u][i & 3u]) {
-            k = i;
-        }
-    }
-    return ps_frame_counts.pack_min[k].w + 4.0e-7 * max(abs(p.x), max(abs(p.y), abs(p.z)));
+    return ps_frame_counts.pack_min[ps_pack_box_of(id)].w + ps_rounding_offset(p);
 }
 
 // What every direction of one pixel shares, in either march.

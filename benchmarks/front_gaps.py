@@ -46,26 +46,50 @@ def unblurred_frames(rows: list[dict]) -> list[dict]:
     return list(out.values())
 
 
+def check_sides(rows: list[dict]) -> dict[str, tuple[list[dict], list[dict], float]]:
+    """The checks at every budget of issues 10 and 11 as (ours, the peer's rows, factor):
+    the families checks.layer_checks and checks.thin_check compare (a test holds the
+    two to the same verdicts)."""
+    by_scene: dict[str, list[dict]] = {}
+    for r in rows:
+        by_scene.setdefault(r["scene"], []).append(r)
+
+    def two(sel):
+        return fronts.family(sel, fronts.LINEAR_BACK) + fronts.family(sel, fronts.HIER_BACK)
+
+    def method(sel, name):
+        return [r for r in sel if r["method"] == name]
+
+    out = {}
+    sel = by_scene.get("default", [])
+    out["issue 11, default: two layers <= 0.5 x GTAO"] = (two(sel), method(sel, "gtao"), 0.5)
+    for scene in ("open", "bunny"):
+        sel = by_scene.get(scene, [])
+        for peer in ("gtao", "vbao", "vbao+back"):
+            out[f"issue 11, {scene}: two layers <= {peer}"] = (two(sel), method(sel, peer), 1.0)
+    sel = by_scene.get("thin", [])
+    hier = fronts.family(sel, fronts.HIER) + fronts.family(sel, fronts.HIER_BACK)
+    out["issue 10, thin: hierarchical <= 0.5 x the best peer"] = (
+        hier,
+        fronts.screen_space_peers(sel),
+        0.5,
+    )
+    sel = by_scene.get("bunny", [])
+    for prefix, words in ((fronts.HIER, "one layer"), (fronts.HIER_BACK, "two layers")):
+        out[f"issue 10, bunny: hierarchical, {words} <= GTAO"] = (
+            fronts.family(sel, prefix),
+            method(sel, "gtao"),
+            1.0,
+        )
+    return {k: v for k, v in out.items() if v[0] and v[1]}
+
+
 def front_checks(rows: list[dict]) -> dict[str, tuple[dict, float]]:
     """The checks at every budget of issues 10 and 11, with each one's factor."""
-    layers = checks.layer_checks(rows, budget=0.0)
-    out = {"issue 11, default: two layers <= 0.5 x GTAO": (layers["default_half_gtao"], 0.5)}
-    for scene, by_peer in layers.get("fronts", {}).items():
-        for peer, c in by_peer.items():
-            out[f"issue 11, {scene}: two layers <= {peer}"] = (c, 1.0)
-    thin = checks.thin_check(rows, budget=0.0)
-    if thin:
-        out["issue 10, thin: hierarchical <= 0.5 x the best peer"] = (thin["fronts"], 0.5)
-    bunny = [r for r in rows if r["scene"] == "bunny"]
-    gtao = [r for r in bunny if r["method"] == "gtao"]
-    for prefix, words in ((fronts.HIER, "one layer"), (fronts.HIER_BACK, "two layers")):
-        ours = fronts.family(bunny, prefix)
-        if ours and gtao:
-            out[f"issue 10, bunny: hierarchical, {words} <= GTAO"] = (
-                checks.front_check(ours, gtao),
-                1.0,
-            )
-    return out
+    return {
+        name: (checks.front_check(ours, peer, factor), factor)
+        for name, (ours, peer, factor) in check_sides(rows).items()
+    }
 
 
 def gap_line(name: str, c: dict, factor: float) -> str:

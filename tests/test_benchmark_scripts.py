@@ -26,6 +26,8 @@ CASES = [
     ("front_gaps.py", ["x.csv", "--without-blur-radii", "3,a"], "--without-blur-radii"),
     ("half_res.py", ["no_such_runs.csv"], "no_such_runs.csv"),
     ("compare_runs.py", ["no_such_old.csv", "x.csv"], "no_such_old.csv"),
+    ("decide_fronts.py", ["no_such_runs.csv"], "no_such_runs.csv"),
+    ("decide_fronts.py", ["x.csv", "--rounds", "0"], "--rounds"),
 ]
 
 
@@ -111,3 +113,88 @@ def test_compare_runs_reads_a_run_against_itself(tmp_path):
     n, same = lines[0].split()[0], lines[0].split()[-5]
     assert n == same and int(n) > 0
     assert all(": 1.000 (1.000-1.000)" in line for line in lines if line.startswith("- "))
+
+
+def _committed_rows(keep):
+    """The committed run's rows at 192x144 that ``keep`` takes, pooled as the report pools."""
+    from wgpu_psrao.bench import fronts, report
+
+    path = Path(__file__).parent.parent / "docs" / "figures" / "bench_runs_full.csv"
+    rows = [r for r in report.read_csv(path) if r["width"] == 192 and keep(r)]
+    return fronts.pooled(rows)
+
+
+def test_front_gaps_sides_are_the_reports_checks(monkeypatch):
+    """front_gaps.check_sides (what front_gaps.py and decide_fronts.py read) gives the
+    verdicts of the report's own checks (checks.layer_checks, checks.thin_check)."""
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from front_gaps import front_checks
+
+    from wgpu_psrao.bench import checks
+
+    rows = _committed_rows(lambda r: r["samples"] <= 2)
+    ours = front_checks(rows)
+    layers = checks.layer_checks(rows, budget=0.0)
+    theirs = {"issue 11, default: two layers <= 0.5 x GTAO": layers["default_half_gtao"]}
+    for scene, by_peer in layers["fronts"].items():
+        for peer, c in by_peer.items():
+            theirs[f"issue 11, {scene}: two layers <= {peer}"] = c
+    theirs["issue 10, thin: hierarchical <= 0.5 x the best peer"] = checks.thin_check(rows, 0.0)[
+        "fronts"
+    ]
+    assert set(theirs) <= set(ours)
+    for name, c in theirs.items():
+        assert ours[name][0]["above"] == c["above"], name
+    assert any(c["above"] for c in theirs.values())  # the comparison is not of empty lists
+
+
+def test_decide_fronts_settings_of_every_label(monkeypatch):
+    """Every label of the committed run is rendered again as itself: its configuration
+    and its blur (decide_fronts.settings_of_row raises where a label does not parse)."""
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from decide_fronts import settings_of_row
+
+    from wgpu_psrao.settings import Settings
+
+    seen = {}
+    for r in _committed_rows(lambda r: True):
+        seen.setdefault((r["method"], r["adaptive"], r["blur_radius"] == ""), r)
+    assert len(seen) > 20
+    for r in seen.values():
+        s = settings_of_row(Settings(), r)
+        assert (s.width, s.height, s.samples) == (r["width"], r["height"], r["samples"])
+        assert s.adaptive == (r["adaptive"] in (1, True))
+        assert s.blur == (r["blur_radius"] != "")
+        if s.blur:
+            assert (s.blur_radius, s.blur_fit) == (r["blur_radius"], r["blur_fit"])
+        if r["steps"] != "":
+            assert s.steps == r["steps"]
+
+
+def test_decide_fronts_members_and_verdicts(monkeypatch):
+    """The members of a span are the fronts' rows in it under each timing and the
+    carry-in before it; a budget is decided only where the rounds' spread agrees."""
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from decide_fronts import members, verdicts
+
+    def row(t, lo, hi, mae, name):
+        return {
+            "scene": "s", "method": name, "mae": mae,
+            "sum_pass_min_ms": lo, "sum_pass_ms": t, "sum_pass_max_ms": hi,
+        }  # fmt: skip
+
+    side = [
+        row(10, 9, 11, 0.05, "a"),  # before the span: the carry-in
+        row(20, 15, 25, 0.03, "b"),  # on the front in the span
+        row(22, 21, 23, 0.04, "c"),  # dominated by b at every timing but b's slowest
+        row(40, 39, 41, 0.01, "d"),  # after the span
+    ]
+    got = {r["method"]: r["carry"] for r in members(side, 12, 30)}
+    assert got == {"a": True, "b": False, "c": False}
+    ours = [row(10, 9, 11, 0.02, "o")]
+    peer = [row(10, 9, 11, 0.03, "p"), row(20, 19, 21, 0.01, "q")]
+    # 10 ms: ours at its slowest has no frame there, the peer at its fastest has;
+    # 21.5: the peer's 0.01 within it even at its slowest; 20: only at its fastest;
+    # 11: ours 0.02 at or below the peer's 0.03 at every timing
+    got = verdicts(ours, peer, 1.0, [10.0, 21.5, 20.0, 11.0])
+    assert got == ["contested", "above", "contested", "below"]

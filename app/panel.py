@@ -169,6 +169,7 @@ class Inspector:
                     "back_pass",
                     "back_resolution",
                     "guard_band",
+                    "ao_resolution",
                 ):
                     self._setting(name, changes)
                 self._bits(changes)

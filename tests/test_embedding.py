@@ -143,6 +143,10 @@ def test_renders_on_the_callers_device_and_hands_out_its_textures():
     assert tuple(ao.size) == (64, 48, 1)
     usage = wgpu.TextureUsage
     for name in GPU_OUTPUTS:
+        if name == "ao_full":  # made only with --ao-resolution half: below
+            with pytest.raises(InputError, match="ao-resolution half"):
+                r.texture(name)
+            continue
         tex = r.texture(name)
         assert tex.usage & usage.TEXTURE_BINDING and tex.usage & usage.COPY_SRC, name
         assert tex.usage & usage.STORAGE_BINDING, name
@@ -184,6 +188,12 @@ def test_renders_on_the_callers_device_and_hands_out_its_textures():
     expect = 1.0 - r.ao()
     assert np.array_equal(occlusion, expect)
     assert (expect > 0).mean() > 0.05  # the default scene has occlusion to see
+
+    # --ao-resolution half: the AO's own textures on its half grid, ao_full the image's
+    r.render(settings=SMALL.replace(ao_resolution="half"), outputs=("ao",))
+    full = r.texture("ao_full")
+    assert tuple(full.size) == (64, 48, 1) and tuple(r.texture("ao").size) == (32, 24, 1)
+    assert full.usage & usage.TEXTURE_BINDING and full.usage & usage.STORAGE_BINDING
 
 
 @pytest.mark.gpu

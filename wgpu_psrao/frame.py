@@ -22,6 +22,16 @@ def on_render_grid(name: str) -> bool:
     return not (name.startswith("ao") or name == "color")
 
 
+# the AO brought to the image's grid from the AO's half grid (--ao-resolution half)
+AO_UPSAMPLED = "ao_full"
+
+
+def on_ao_grid(name: str) -> bool:
+    """The AO's textures (the AO, its mean, its blur, the march's counts): the image's
+    grid, or with --ao-resolution half half of it (FramePlan.ao_size)."""
+    return name.startswith("ao") and name != AO_UPSAMPLED
+
+
 # prefix of the back layer's resources (the front layer's names after it)
 BACK = "back_"
 # the back layer's plane per pixel (the back surface pass, or the compute back pass)
@@ -62,6 +72,7 @@ TEXTURES = {
     "ao_mean": "r32float",
     "ao_tmp": "r32float",
     "ao_blurred": "r32float",
+    AO_UPSAMPLED: "r32float",
     "color": "rgba8unorm",
 }
 
@@ -86,6 +97,7 @@ class FramePlan:
     store_pass: str = "fragment"  # which pass writes the triangle storage (settings)
     atomic64: bool = False  # the device has 64-bit atomicMax (GpuContext.has_atomic64)
     back_half: bool = False  # the back layer on a half grid (--back-resolution half)
+    ao_half: bool = False  # the AO on a half grid, upsampled (--ao-resolution half)
 
     @property
     def render_size(self) -> tuple[int, int]:
@@ -103,8 +115,21 @@ class FramePlan:
         return "ao_mean" if self.accumulate else "ao"
 
     @property
-    def ao_final(self) -> str:
+    def ao_blurred_or_raw(self) -> str:
+        """The AO's last texture on its own grid: after the blur, else before it."""
         return "ao_blurred" if self.blur else self.ao_raw
+
+    @property
+    def ao_final(self) -> str:
+        """The AO on the image's grid: with --ao-resolution half the upsampled one."""
+        return AO_UPSAMPLED if self.ao_half else self.ao_blurred_or_raw
+
+    @property
+    def ao_size(self) -> tuple[int, int]:
+        """The AO's grid: the image's, or with --ao-resolution half one texel per 2 x 2
+        block of it (lib_frame.wgsl ps_ao_size)."""
+        w, h = self.size
+        return ((w + 1) // 2, (h + 1) // 2) if self.ao_half else (w, h)
 
     @property
     def resolve(self) -> bool:
@@ -171,6 +196,8 @@ class FramePlan:
             names.append("accumulate")
         if self.blur:
             names += ["blur_x", "blur_y"]
+        if self.ao_half:
+            names.append("upsample")
         if self.composite:
             names.append("composite")
         return names
@@ -211,6 +238,8 @@ class FramePlan:
             names += ["ao_sum", "ao_mean"]
         if self.blur:
             names += ["ao_tmp", "ao_blurred"]
+        if self.ao_half:
+            names.append(AO_UPSAMPLED)
         if self.composite:
             names.append("color")
         return names
@@ -243,6 +272,7 @@ def pass_writes(name: str, plan: FramePlan) -> tuple[str, ...]:
         "accumulate": ("ao_sum", "ao_mean"),
         "blur_x": ("ao_tmp",),
         "blur_y": ("ao_blurred",),
+        "upsample": (AO_UPSAMPLED,),
         "composite": ("color",),
     }[name]
 
@@ -322,6 +352,7 @@ def make_plan(
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
         back_half=settings.back_resolution == "half" and settings.layers >= 2,
+        ao_half=ao and settings.ao_resolution == "half",
         store_pass=settings.store_pass,
         atomic64=atomic64,
         guard=guard,

@@ -32,6 +32,7 @@ from .frame import (
     TEXTURES,
     FramePlan,
     make_plan,
+    on_ao_grid,
     on_render_grid,
     pass_writes,
 )
@@ -58,6 +59,7 @@ from .passes import (
     PeelPass,
     SurfacePass,
     TrianglePass,
+    UpsamplePass,
 )
 from .passes.base import layout_entry, unique
 from .passes.hiz import hiz_levels, hiz_size
@@ -102,6 +104,7 @@ class FrameResult:
 GPU_OUTPUTS = {
     "ao": "ao",
     "ao_blurred": "ao_blurred",
+    "ao_full": "ao_full",
     "image": "color",
     "position": "position",
     "normal": "normal",
@@ -141,6 +144,7 @@ class Renderer:
                 AccumulatePass(),
                 BlurPass(0),
                 BlurPass(1),
+                UpsamplePass(),
                 CompositePass(),
             )
         }
@@ -156,7 +160,8 @@ class Renderer:
         self._bind_groups: dict[tuple, object] = {}
         self.pipeline_creations = 0
         self._signatures: dict[str, tuple] = {}
-        self._textures_size: tuple | None = None  # (image size, guard band, back_half)
+        # (image size, guard band, back_half, ao_half)
+        self._textures_size: tuple | None = None
         self._uniform_bytes = b""
         self.last_timestamps_ms: dict[str, float] = {}
         self._geometry_version = 0
@@ -468,7 +473,7 @@ class Renderer:
             )
         # the grids every texture and frame buffer is sized by (the back layer's may be
         # half the render grid: --back-resolution)
-        grids = (plan.size, plan.guard, plan.back_half)
+        grids = (plan.size, plan.guard, plan.back_half, plan.ao_half)
         if grids != self._textures_size:
             self.res.release_all(keep={"frame", "sync", "positions", "indices", "timestamps"})
             self._textures_size = grids
@@ -781,7 +786,10 @@ class Renderer:
         ``self.device``: for compositing on the GPU, without a copy through the host.
 
         ``name``: "ao" (r32float accessibility in [0, 1], 1 = open, before blur),
-        "ao_blurred" (r32float, when the blur ran), "image" (rgba8unorm, the view),
+        "ao_blurred" (r32float, when the blur ran), both on the AO's grid (with
+        --ao-resolution half one texel per 2 x 2 block), "ao_full" (r32float, with
+        --ao-resolution half: the last of them upsampled to the image), "image"
+        (rgba8unorm, the view),
         "position" (rgba32float: camera-relative surface point, world minus eye, with
         w = 1 where the pixel sees geometry, else 0), "normal" (rgba32float: unit
         world-space normal, w = view depth). Row 0 is the top of the image, as in
@@ -801,7 +809,8 @@ class Renderer:
             raise culprit(
                 "texture",
                 f"the last render made no {name!r} texture (render with outputs that "
-                f"include it: 'ao' for ao/ao_blurred, 'image' for image)",
+                f"include it: 'ao' for ao/ao_blurred, and --ao-resolution half for ao_full; "
+                f"'image' for image)",
             )
         return self.res.get(resource)
 
@@ -809,11 +818,27 @@ class Renderer:
         return self.read_texture("color")
 
     def ao(self, blurred: bool = False) -> np.ndarray:
-        """The AO before the blur (the accumulated mean where the last frame
-        accumulated), or after it."""
+        """(H, W) float32: the AO before the blur (the accumulated mean where the last
+        frame accumulated), or after it. With --ao-resolution half both on the image's
+        grid: the frame's upsampled AO, or for the AO before a blur the same upsample
+        in numpy (wgpu_psrao/upsample.py: the frame upsamples only its last AO)."""
         plan = getattr(self, "last_plan", None)
         raw = plan.ao_raw if plan is not None else "ao"
-        return self.read_texture("ao_blurred" if blurred else raw).copy()
+        name = "ao_blurred" if blurred else raw
+        if plan is None or not plan.ao_half:
+            return self.read_texture(name).copy()
+        if name == plan.ao_blurred_or_raw:
+            return self.read_texture(plan.ao_final).copy()
+        from .upsample import upsample_ao
+
+        s = self.settings
+        return upsample_ao(
+            self.read_texture(name),
+            self.image_view(self.read_texture("position")),
+            self.image_view(self.read_texture("normal")),
+            s.blur_depth_sigma,
+            s.blur_normal_power,
+        )
 
     def image_view(self, arr: np.ndarray) -> np.ndarray:
         """The image's part of a render-grid array (without the guard band)."""
@@ -847,7 +872,11 @@ class Renderer:
             raise culprit(
                 "iterations", "the last render did not count them (render with view 'iterations')"
             )
-        return self.read_texture("ao_iterations").copy()
+        its = self.read_texture("ao_iterations")
+        if plan.ao_half:  # on the AO's half grid: each value for its 2 x 2 block
+            h, w = plan.size[1], plan.size[0]
+            its = its.repeat(2, axis=0).repeat(2, axis=1)[:h, :w]
+        return its.copy()
 
     def march_stats(self) -> dict | None:
         """What the last hierarchical AO pass counted: directions the iteration cap cut
@@ -906,6 +935,8 @@ def texture_shape(name: str, plan: FramePlan) -> tuple[tuple[int, int], int]:
         return hiz_size(plan.render_size), hiz_levels(plan.render_size)
     if name.startswith(BACK):
         return plan.back_size, 1  # the render grid, or half of it (--back-resolution)
+    if on_ao_grid(name):
+        return plan.ao_size, 1  # the image's grid, or half of it (--ao-resolution)
     return (plan.render_size if on_render_grid(name) else plan.size), 1
 
 

@@ -38,6 +38,7 @@ METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
 BACK_PASSES = ("auto", "raster", "compute", "fused")
 BACK_RESOLUTIONS = ("full", "half")
+AO_RESOLUTIONS = ("full", "half")
 STORE_PASSES = ("resolve", "fragment")
 NOISES = ("white", "interleaved")
 DIRECTIONS = ("auto", "r2", "lattice")
@@ -116,6 +117,17 @@ class Settings:
     )
     samples: int = setting(
         16, lo=1, hi=1024, units="directions", stage="ao", help="hemisphere directions per pixel"
+    )
+    ao_resolution: str = setting(
+        "full",
+        choices=AO_RESOLUTIONS,
+        stage="ao",
+        shader=True,
+        help="every method: the grid the AO is computed and blurred on: full (a value per "
+        "pixel) or half (one per 2x2 block, marched from the block's first pixel over the "
+        "full G-buffer, blurred there, then brought to every pixel by a joint-bilateral "
+        "upsample with the blur's depth and normal weights): a quarter of the AO's and the "
+        "blur's work; the blur's half-width counts half-grid texels (docs/frame.md)",
     )
     steps: int = setting(
         0,

@@ -11,8 +11,11 @@
 | ao        | compute | frame, position, normal, triangle stor. | ao                      |
 | accumulate| compute | frame, ao, ao_sum                       | ao_sum, ao_mean         |
 | blur_x/y  | compute | frame, normal, ao (ao_mean) / ao_tmp    | ao_tmp / ao_blurred     |
+| upsample  | compute | frame, position, normal, the AO's last  | ao_full                 |
 | composite | compute | frame, what its view reads              | color                   |
 
+With --ao-resolution half the AO, its mean and its blur are on a half grid (one
+texel per 2 x 2 block) and the upsample pass brings the last of them to the image.
 With --back-pass fused the triangle pass's fragment stage also writes back_key,
 and the surface pass resolves it into the back_* storage and planes (no back pass).
 The triangle pass also writes shading_normal (rgba16float) when the final picture
@@ -33,6 +36,7 @@ from .peers import AlchemyPass, GtaoPass, HbaoPass, SsaoPass, VbaoPass
 from .rtao import RtaoPass
 from .surface import BackSurfacePass, SurfacePass
 from .triangle import BackComputePass, BackTrianglePass, PeelPass, TrianglePass
+from .upsample import UpsamplePass
 
 # The AO pass of each method (settings.METHODS); every one reads the same first
 # passes (triangle, surface) and writes the "ao" texture.
@@ -61,5 +65,6 @@ __all__ = [
     "PeelPass",
     "SurfacePass",
     "TrianglePass",
+    "UpsamplePass",
     "storage_bindings",
 ]

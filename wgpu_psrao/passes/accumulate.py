@@ -14,6 +14,7 @@ class AccumulatePass(ComputePass):
     name = "accumulate"
     shader = "accumulate_pass.wgsl"
     stage = "accumulate"
+    ao_grid = True
 
     def bindings(self, plan):
         return [

@@ -118,6 +118,16 @@ class Pass:
     def defines(self, plan: FramePlan) -> dict:
         return {}
 
+    #: the pass runs per texel of the AO's grid (the AO passes, the running mean, the
+    #: blur): with --ao-resolution half one texel per 2 x 2 block of the image, and the
+    #: shader's AO_HALF define set (lib_frame.wgsl ps_ao_size, ps_ao_gbuffer_texel)
+    ao_grid = False
+
+    def shader_defines(self, plan: FramePlan) -> dict:
+        """``defines`` and, for a pass on the AO's grid, AO_HALF."""
+        d = self.defines(plan)
+        return {**d, "AO_HALF": int(plan.ao_half)} if self.ao_grid else d
+
     def constants(self, plan: FramePlan) -> dict:
         return {}
 
@@ -125,7 +135,7 @@ class Pass:
         return (
             self.name,
             self.shader_for(plan),
-            tuple(sorted(self.defines(plan).items())),
+            tuple(sorted(self.shader_defines(plan).items())),
             tuple(sorted(self.constants(plan).items())),
         )
 
@@ -139,9 +149,16 @@ class Pass:
 class ComputePass(Pass):
     """A full-screen compute pass with square workgroups (8x8 unless ``workgroup`` says),
     over the image's grid or, for the passes that build or read the G-buffer itself, the
-    render grid (guard band included)."""
+    render grid (guard band included); a pass on the AO's grid over its half grid with
+    --ao-resolution half (``grid``)."""
 
     render_grid = False
+
+    def grid(self, plan: FramePlan) -> tuple[int, int]:
+        """The texels the pass dispatches over."""
+        if self.ao_grid and plan.ao_half:
+            return plan.ao_size
+        return plan.render_size if self.render_grid else plan.size
 
     def workgroup(self, plan: FramePlan) -> int:
         """The side of the pass's square workgroups (its shader's @workgroup_size)."""
@@ -150,7 +167,7 @@ class ComputePass(Pass):
     def create_pipeline(self, r: Renderer, plan: FramePlan):
         import wgpu
 
-        module = r.shader_module(self.shader_for(plan), self.defines(plan))
+        module = r.shader_module(self.shader_for(plan), self.shader_defines(plan))
         layout = r.bind_group_layout(self.bindings(plan), wgpu.ShaderStage.COMPUTE)
         return r.device.create_compute_pipeline(
             label=f"psrao:{self.name}",
@@ -167,7 +184,7 @@ class ComputePass(Pass):
         cp = encoder.begin_compute_pass(label=f"psrao:{self.name}", **kw)
         cp.set_pipeline(pipeline)
         cp.set_bind_group(0, bind_group)
-        w, h = plan.render_size if self.render_grid else plan.size
+        w, h = self.grid(plan)
         k = self.workgroup(plan)
         cp.dispatch_workgroups((w + k - 1) // k, (h + k - 1) // k, 1)
         cp.end()

@@ -9,6 +9,7 @@ from .base import FRAME_BINDING, Binding, ComputePass
 class BlurPass(ComputePass):
     shader = "blur_pass.wgsl"
     stage = "blur"
+    ao_grid = True
 
     def __init__(self, axis: int) -> None:
         self.axis = axis

@@ -58,6 +58,8 @@ class CompositePass(ComputePass):
         }
         if reads["back_depth"]:
             d["BACK_HALF"] = int(plan.back_half)  # the back layer per 2 x 2 block
+        if reads["iterations"]:
+            d["AO_HALF"] = int(plan.ao_half)  # the march's counts on the AO's grid
         if reads["triangles"]:
             d["STORAGE"] = plan.storage.replace("-", "_")
         if view.startswith("vertex"):

@@ -50,6 +50,7 @@ class AoPass(ComputePass):
     shader = "ao_pass.wgsl"
     stage = "ao"
     render_grid = True  # G-buffer reads and projections there; the AO on the image's grid
+    ao_grid = True  # with --ao-resolution half: over the AO's half grid
 
     def shader_for(self, plan) -> str:
         return "ao_hiz_pass.wgsl" if plan.hiz else "ao_pass.wgsl"

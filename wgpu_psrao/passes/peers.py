@@ -53,6 +53,7 @@ class ScreenSpacePass(ComputePass):
     name = "ao"
     stage = "ao"
     render_grid = True  # as psrao's AO pass: reads the render grid, writes the image's
+    ao_grid = True  # with --ao-resolution half: over the AO's half grid
     uses_steps = True  # whether the steps setting changes what the pass computes
 
     def bindings(self, plan):

@@ -26,6 +26,7 @@ class RtaoPass(ComputePass):
     shader = "rtao_pass.wgsl"
     stage = "ao"
     render_grid = True  # as every AO pass: reads the render grid, writes the image's
+    ao_grid = True  # with --ao-resolution half: over the AO's half grid
     uses_steps = False
 
     def __init__(self) -> None:

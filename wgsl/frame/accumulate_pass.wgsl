@@ -11,7 +11,7 @@
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_image_size();
+    let size = ps_ao_size();  // the AO's grid
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }

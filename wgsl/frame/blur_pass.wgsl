@@ -1,7 +1,9 @@
 // Blur pass (compute): separable, depth- and normal-aware (a cross-bilateral
 // filter): a neighbour counts by a Gaussian of its pixel distance, times
 // exp(-(dz / (sigma * z))^2) for its relative depth difference, times
-// max(0, n . n')^power. Run twice, along x then y (AXIS).
+// max(0, n . n')^power. Run twice, along x then y (AXIS). On the AO's grid: with
+// AO_HALF (--ao-resolution half) a tap k texels away is 2k image pixels away, and
+// each reads the surface at its block's first pixel.
 // FIT = 1 (--blur-fit linear): instead of the taps' weighted mean, the value at
 // the pixel of their weighted least-squares line (a first-order local
 // regression, as in Moon, Carr and Yoon 2014, "Adaptive Rendering Based on
@@ -52,14 +54,13 @@ fn quadratic_at_pixel(mean: f32, m: vec4f, t: vec2f) -> f32 {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
-    let size = ps_image_size();  // the AO's grid; the normals are the render grid's
+    let size = ps_ao_size();  // the AO's grid; the normals are the render grid's
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }
     let texel = vec2i(gid.xy);
-    let g = ps_guard();
     let centre = textureLoad(in_ao, texel, 0).x;
-    let nz = textureLoad(in_normal, texel + g, 0);
+    let nz = textureLoad(in_normal, ps_ao_gbuffer_texel(texel), 0);
     if (nz.w <= 0.0) {
         textureStore(out_ao, texel, vec4f(centre));
         return;
@@ -82,7 +83,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         if (!ps_in_bounds(at, size)) {
             continue;
         }
-        let tap = textureLoad(in_normal, at + g, 0);
+        let tap = textureLoad(in_normal, ps_ao_gbuffer_texel(at), 0);
         if (tap.w <= 0.0) {
             continue;
         }

@@ -107,7 +107,11 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 //!if VIEW_ITERATIONS
     // Hierarchical march: mean traversal iterations per direction, log scale
     // from 1 to the cap (--steps), so red is where the cap cuts rays short.
+//!if AO_HALF
+    let its = textureLoad(in_iterations, texel / 2, 0).x;  // the AO's half grid
+//!else
     let its = textureLoad(in_iterations, texel, 0).x;
+//!endif
     let level = log2(max(its, 1.0)) / log2(max(f32(ps_frame.steps), 2.0));
     color = select(background(texel) * 0.3, heat(level), covered);
 //!endif

@@ -39,11 +39,18 @@ struct PsAoPixel {
 // Reads the pixel's surface. False, with nothing more to do, outside the image
 // (the guard band has no AO of its own) and on the background, whose AO (1:
 // open) is then written: background pixels cost nothing. The dispatch covers the
-// render grid, so `gid` is a render texel.
+// render grid, so `gid` is a render texel; with AO_HALF (--ao-resolution half) it
+// covers the AO's half grid, `gid` is the AO texel, marched from its 2 x 2 block's
+// first pixel (ps_ao_gbuffer_texel).
 fn ps_ao_pixel(gid: vec3u, px: ptr<function, PsAoPixel>) -> bool {
+//!if AO_HALF
+    let out = vec2i(gid.xy);
+    let texel = ps_ao_gbuffer_texel(out);
+//!else
     let texel = vec2i(gid.xy);
     let out = texel - ps_guard();
-    let image = vec2i(ps_image_size());
+//!endif
+    let image = vec2i(ps_ao_size());
     if (out.x < 0 || out.y < 0 || out.x >= image.x || out.y >= image.y) {
         return false;
     }

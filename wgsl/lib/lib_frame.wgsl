@@ -22,6 +22,27 @@ fn ps_image_size() -> vec2u {
     return ps_frame.size - 2u * vec2u(ps_frame.guard);
 }
 
+// The AO's grid (--ao-resolution): the image's, or with AO_HALF one texel per 2 x 2
+// block of it (the AO, its running mean and its blur; the upsample pass brings it to
+// the image). The AO passes dispatch over it (the full grid's over the render grid).
+fn ps_ao_size() -> vec2u {
+//!if AO_HALF
+    return (ps_image_size() + 1u) / 2u;
+//!else
+    return ps_image_size();
+//!endif
+}
+
+// The render texel (G-buffer) of AO texel `t`: with AO_HALF its block's first pixel,
+// where the AO passes march from and the blur and the upsample read the surface.
+fn ps_ao_gbuffer_texel(t: vec2i) -> vec2i {
+//!if AO_HALF
+    return 2 * t + ps_guard();
+//!else
+    return t + ps_guard();
+//!endif
+}
+
 // The back layer's grid with --back-resolution half: one cell per 2 x 2 block of
 // the render grid (frame.FramePlan.back_size); the back passes' per-pixel words
 // and the back layer's textures are on it.

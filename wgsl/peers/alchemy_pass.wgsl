@@ -36,7 +36,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let beta = 1.0e-4 * r + ps_origin_offset(p);
     let eps = 0.01 * r2;
     let disk_px = r * ps_ss_pixels_per_unit(nrm4.w);
-    let centre = vec2f(gid.xy) + 0.5;
+    let centre = vec2f(px.texel) + 0.5;  // gid: the AO grid
     // Per-pixel rotation of the spiral in turns, kept in [0, 1) so the angle
     // below stays small enough for accurate sin/cos after reduction.
     let rot = ps_unit(ps_ss_shift(gid.xy).x);

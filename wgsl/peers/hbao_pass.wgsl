@@ -46,7 +46,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         return;
     }
     let step_px = radius_px / f32(steps + 1u);
-    let centre = vec2f(gid.xy) + 0.5;
+    let centre = vec2f(px.texel) + 0.5;  // gid: the AO grid
     let h = ps_ss_noise(gid.xy);
     let rot = ps_unit(ps_ss_shift(gid.xy).x);
     var ao = 0.0;

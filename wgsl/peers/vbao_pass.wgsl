@@ -108,7 +108,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     let radius_px = r * ps_ss_pixels_per_unit(nrm4.w);
     let slices = max(ps_frame_counts.samples, 1u);
     let steps = max(ps_frame_counts.steps, 1u);
-    let centre = vec2f(gid.xy) + 0.5;
+    let centre = vec2f(px.texel) + 0.5;  // gid: the AO grid
     let h = ps_ss_noise(gid.xy);
     let rot = ps_unit(ps_ss_shift(gid.xy).x);
     let min_px = min(1.3, radius_px);

@@ -483,8 +483,12 @@ fn ps_hiz_store(px: PsAoPixel, sum: PsHizSum, n: u32) {
 // Outside the covered pixels: no iterations (inside the image).
 fn ps_hiz_uncovered(gid: vec3u) {
 //!if ITERATIONS
+//!if AO_HALF
+    let out = vec2i(gid.xy);  // the AO's half grid (lib_ao.wgsl)
+//!else
     let out = vec2i(gid.xy) - ps_guard();
-    if (all(out >= vec2i(0)) && all(vec2u(out) < ps_image_size())) {
+//!endif
+    if (all(out >= vec2i(0)) && all(vec2u(out) < ps_ao_size())) {
         textureStore(out_iterations, out, vec4f(0.0));
     }
 //!endif

@@ -126,6 +126,7 @@ def settings_of_row(base, r: dict):
         layers=layers,
         adaptive=r.get("adaptive") in (1, True, "1", "True"),
         back_resolution=r.get("back_resolution") or "full",
+        ao_resolution=r.get("ao_resolution") or "full",
     )
     if cfg.label != label:
         raise culprit("RUNS_CSV", f"row label {label!r} does not parse (read as {cfg.label!r})")

@@ -89,7 +89,12 @@ def test_half_back_grid_runs_are_the_two_layer_twins_of_its_storages():
     half = [c for c in cfgs if c.back_resolution == "half"]
     assert half and all(c.layers == 2 and c.label.endswith(bench.HALF_SUFFIX) for c in half)
     assert {c.march for c in half} == set(full.marches)
-    two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full"]
+    # (the AO on half the grid runs on the full back grid only: its own test)
+    two = [
+        c
+        for c in cfgs
+        if c.layers == 2 and c.back_resolution == "full" and c.ao_resolution == "full"
+    ]
     twins = [c for c in two if c.label.split("/")[-1] in full.half_storages]
     assert sorted(map(repr, (replace(c, back_resolution="half") for c in twins))) == sorted(
         map(repr, half)
@@ -97,6 +102,32 @@ def test_half_back_grid_runs_are_the_two_layer_twins_of_its_storages():
     assert all(c.back_resolution_column == "half" for c in half)
     assert {c.back_resolution_column for c in cfgs if c.layers == 1} == {""}
     assert all(c.label.startswith(("psrao+back/", "psrao-h+back/")) for c in half)
+
+
+def test_half_ao_runs_are_twins_under_their_own_label():
+    """--ao-resolution half runs again psrao's two-layer configurations on the full back
+    grid (no --adaptive) and the peers' of Grid.half_ao_methods at its sample counts,
+    under the same labels: each method's front holds both grids."""
+    full = bench.FULL
+    cfgs = bench.configs(full)
+    half = [c for c in cfgs if c.ao_resolution == "half"]
+    assert {c.method for c in half} == set(full.half_ao_methods)
+    assert {c.samples for c in half} == set(full.half_ao_samples)
+    assert all(c.ao_resolution_column == "half" for c in half)
+    assert {c.ao_resolution_column for c in cfgs if c.ao_resolution == "full"} == {""}
+    ours = [c for c in half if c.method == "psrao"]
+    assert ours and all(c.layers == 2 and c.back_resolution == "full" for c in ours)
+    assert not any(c.adaptive for c in half)
+    twins = [
+        c
+        for c in cfgs
+        if c.ao_resolution == "full" and not c.adaptive and bench.grid.half_ao(full, c)
+    ]
+    assert sorted(map(repr, (replace(c, ao_resolution="half") for c in twins))) == sorted(
+        map(repr, half)
+    )
+    assert {c.label for c in half} <= {c.label for c in twins}
+    assert {c.label for c in half if c.method == "vbao"} == {"vbao", "vbao+back"}
 
 
 def test_configs_run_interleaved_so_drift_falls_on_every_method():
@@ -211,6 +242,8 @@ def test_settings_carry_the_march():
             cfg.samples,
         )
         assert (s.storage, s.bits, s.width, s.height) == (cfg.storage, cfg.bits, 32, 24)
+        assert s.ao_resolution == cfg.ao_resolution
+    assert any(c.ao_resolution == "half" for c in bench.configs(bench.TINY))
 
 
 def _rows(ours: list[tuple[float, float]], peer: list[tuple[float, float]]):
@@ -457,6 +490,11 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     runs = len(bench.configs(grid)) * len(grid.resolutions) * len(grid.scenes)
     per = (1 + len(grid.blur_radii)) * (1 + len(grid.blur_fits)) + len(grid.blur_pairs)
     assert len(rows) == runs * per
+    # the AO on half the grid: its own rows, under the labels of the full grid's
+    half = [r for r in rows if r["ao_resolution"] == "half"]
+    assert half and {r["method"] for r in half} <= {
+        r["method"] for r in rows if not r["ao_resolution"]
+    }
     blurs = {(r["blur_radius"], r["blur_fit"]) for r in rows}
     fits = ("linear", *grid.blur_fits)
     pairs = {(str(k), f) for k, f in grid.blur_pairs}
@@ -649,11 +687,13 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
     def twin_of(method):
         return method.replace("+back/", "/").removesuffix(bench.HALF_SUFFIX)
 
+    # adaptive and the AO on half the grid: no one-layer twin in the grid
+    runs = [r for r in runs if not r["ao_resolution"]]
     key = {(r["method"], r["samples"], r["steps"], r["blur_radius"]): r["mae"] for r in runs}
     diffs = [
         r["mae"] - key[(twin_of(r["method"]), r["samples"], r["steps"], r["blur_radius"])]
         for r in runs
-        if "+back/" in r["method"] and not r["adaptive"]  # adaptive: no one-layer twin
+        if "+back/" in r["method"] and not r["adaptive"]
     ]
     assert halo["configurations"] == len(diffs) > 0
     w = halo["worst"]

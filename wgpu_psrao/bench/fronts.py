@@ -47,7 +47,7 @@ POOLED_PASSES = ("triangle_ms", "surface_ms", "back_ms", "hiz_ms")
 #: what makes two runs.csv rows one configuration (its blur variants share its passes)
 CONFIG_KEY = (
     "scene", "width", "height", "method", "storage", "bits", "march", "layers",
-    "adaptive", "back_resolution", "samples", "steps",
+    "adaptive", "back_resolution", "ao_resolution", "samples", "steps",
 )  # fmt: skip
 
 
@@ -131,9 +131,11 @@ DEFAULT_BLUR_FIT = Settings().blur_fit
 def describe(r: dict) -> str:
     """``4x16``: samples x steps; ``4x16 b2`` where the run's blur half-width is not
     the default (Grid.blur_radii), ``4x16 b2 mean`` where its estimate is not either
-    (Grid.blur_fits); ``8x16 adaptive`` for psrao's --adaptive."""
+    (Grid.blur_fits); ``8x16 adaptive`` for psrao's --adaptive, ``4x8 ao-half`` for
+    the AO on half the grid (--ao-resolution half)."""
     steps = f"x{r['steps']}" if r["steps"] != "" else ""
     adaptive = " adaptive" if r.get("adaptive") in (1, True) else ""
+    adaptive += " ao-half" if r.get("ao_resolution") == "half" else ""
     blur = r.get("blur_radius", "")
     extra = f" b{blur}" if blur not in ("", None, DEFAULT_BLUR_RADIUS) else ""
     fit = r.get("blur_fit", "")

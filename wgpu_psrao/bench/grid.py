@@ -62,6 +62,12 @@ class Grid:
     # the peers run again with the back layer (--layers 2) where they read it: vbao
     # takes its samples' thickness from it (label ``vbao+back``, vbao_pass.wgsl)
     layered_peers: tuple[str, ...] = ("vbao",)
+    # these methods' configurations at these sample counts run again with the AO on
+    # half the grid (--ao-resolution half; the same label, runs.csv ``ao_resolution``):
+    # psrao's with two layers on the full back grid, without --adaptive, and every one
+    # of the peers'. The cheap end is where a quarter of the AO's work can buy a frame
+    half_ao_methods: tuple[str, ...] = ()
+    half_ao_samples: tuple[int, ...] = ()
     adaptive_samples: tuple[int, ...] = (2, 4, 8, 16, 32, 64)
     adaptive_steps: tuple[int, ...] = (4, 16, 32)
     adaptive_caps: tuple[int, ...] = (64, 256)
@@ -124,6 +130,8 @@ FULL = Grid(
     blur_radii=(1, 2, 3, 6, 8),
     blur_fits=("mean",),
     blur_pairs=tuple((k, "quadratic") for k in (4, 8, 12, 16)),
+    half_ao_methods=("psrao", "gtao", "vbao"),
+    half_ao_samples=(1, 2, 4, 8, 16),
     frames=ROUND_FRAMES,
     rounds=ROUNDS,
 )
@@ -146,6 +154,8 @@ QUICK = Grid(
     blur_radii=(2,),
     blur_fits=("mean",),
     blur_pairs=((8, "quadratic"),),
+    half_ao_methods=("psrao", "gtao", "vbao"),
+    half_ao_samples=(4,),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
     density_size=(80, 60),
@@ -174,6 +184,8 @@ TINY = Grid(
     blur_radii=(2,),
     blur_fits=("mean",),
     blur_pairs=((6, "quadratic"),),
+    half_ao_methods=("psrao", "gtao"),
+    half_ao_samples=(4,),
     sweep_samples=4,
     sweep_steps=4,
     sweep_cap=8,
@@ -206,6 +218,7 @@ class Config:
     layers: int = 1  # psrao's scene layers (2: the back layer, 3: and the peel layer)
     adaptive: bool = False  # psrao's --adaptive (part of the configuration, not the label)
     back_resolution: str = "full"  # psrao's back layer grid (--back-resolution)
+    ao_resolution: str = "full"  # every method's AO grid (--ao-resolution)
 
     @property
     def label(self) -> str:
@@ -221,6 +234,11 @@ class Config:
     def back_resolution_column(self) -> str:
         """runs.csv ``back_resolution``: the layered runs' back grid, else empty."""
         return self.back_resolution if self.layers >= 2 else ""
+
+    @property
+    def ao_resolution_column(self) -> str:
+        """runs.csv ``ao_resolution``: "half" for the AO on half the grid, else empty."""
+        return "half" if self.ao_resolution == "half" else ""
 
     @property
     def march_column(self) -> str:
@@ -259,6 +277,13 @@ def interleaved(cfgs: list[Config]) -> list[Config]:
     return [c for _, _, c in sorted(keyed, key=lambda t: (t[0], t[1]))]
 
 
+def half_ao(grid: Grid, cfg: Config) -> bool:
+    """Whether ``cfg`` runs again with the AO on half the grid (Grid.half_ao_methods)."""
+    if cfg.method not in grid.half_ao_methods or cfg.samples not in grid.half_ao_samples:
+        return False
+    return cfg.method != "psrao" or (cfg.layers == 2 and cfg.back_resolution == "full")
+
+
 def configs(grid: Grid) -> list[Config]:
     """Every configuration of one scene and resolution (steps only where a method reads
     them), in the order they are run (interleaved).
@@ -268,7 +293,8 @@ def configs(grid: Grid) -> list[Config]:
     and each march again with the back layer over ``grid.back_storages``, and with the
     peel layer too over ``grid.peel_storages``; the layered ones again with
     ``--adaptive`` over ``grid.adaptive_storages``, ``adaptive_samples`` and
-    ``adaptive_steps`` or ``adaptive_caps`` (each after its twin: the same label).
+    ``adaptive_steps`` or ``adaptive_caps`` (each after its twin: the same label);
+    and some again with the AO on half the grid (half_ao).
     """
     out = []
     for method in grid.methods:
@@ -303,6 +329,8 @@ def configs(grid: Grid) -> list[Config]:
                             cfg = Config(method, storage, bits, samples, st, march, layers)
                             cfg = replace(cfg, back_resolution=res)
                             out.append(cfg)
+                            if half_ao(grid, cfg):
+                                out.append(replace(cfg, ao_resolution="half"))
                             if (
                                 layers >= 2
                                 and key in grid.adaptive_storages

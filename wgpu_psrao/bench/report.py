@@ -44,6 +44,7 @@ CSV_FIELDS = [
     "layers",
     "adaptive",
     "back_resolution",
+    "ao_resolution",
     "samples",
     "steps",
     "blur_radius",

@@ -111,6 +111,7 @@ def settings_of(base, cfg: Config, width: int, height: int):
         layers=cfg.layers,
         adaptive=cfg.adaptive,
         back_resolution=cfg.back_resolution,
+        ao_resolution=cfg.ao_resolution,
     )
 
 
@@ -203,6 +204,7 @@ def measure(renderer, settings, cfg: Config, ref, ref_mask, frames: int) -> dict
         "layers": cfg.layers if cfg.method == "psrao" or cfg.layers >= 2 else "",
         "adaptive": 1 if cfg.adaptive else "",
         "back_resolution": cfg.back_resolution_column,
+        "ao_resolution": cfg.ao_resolution_column,
         "samples": cfg.samples,
         "steps": cfg.steps if uses_steps(cfg.method) else "",
         "blur_radius": settings.blur_radius if blurred else "",

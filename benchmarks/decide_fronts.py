@@ -33,9 +33,9 @@ import statistics
 import sys
 
 from common import exits_on_error, measured_in_turn, scenes_with_reference
-from front_gaps import check_sides
+from front_gaps import check_sides, table_rows
 
-from wgpu_psrao.bench import fronts, report
+from wgpu_psrao.bench import fronts
 from wgpu_psrao.bench.grid import PACKED_BITS, Config
 from wgpu_psrao.bench.runner import settings_of
 from wgpu_psrao.errors import culprit
@@ -179,12 +179,7 @@ def decide(name: str, ours: list[dict], peer: list[dict], factor: float) -> str:
 
 
 def run(path: str, rounds: int, frames: int, rays: int, word: str, plan: bool) -> None:
-    try:
-        rows = fronts.pooled(report.read_csv(path))
-        res = fronts.largest_resolution(rows)
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise culprit(path, f"is not a bench run's runs.csv ({e})") from None
-    rows = [r for r in rows if (r["width"], r["height"]) == res]
+    rows, res = table_rows(path)
     todo = []  # (name, scene, ours members, peer members, factor)
     for name, (ours, peer, factor) in check_sides(rows).items():
         if word not in name:

@@ -108,13 +108,19 @@ def gap_line(name: str, c: dict, factor: float) -> str:
     return head
 
 
-def report_gaps(path: str, unblurred: bool, without: tuple[int, ...] = ()) -> None:
+def table_rows(path: str) -> tuple[list[dict], tuple[int, int]]:
+    """A run's rows at the table's resolution (the largest), pooled as the report pools
+    them, and that resolution; a missing or malformed file is one line naming it."""
     try:
         rows = fronts.pooled(report.read_csv(path))
         res = fronts.largest_resolution(rows)
     except (OSError, ValueError, KeyError, TypeError) as e:
         raise culprit(path, f"is not a bench run's runs.csv ({e})") from None
-    rows = [r for r in rows if (r["width"], r["height"]) == res]
+    return [r for r in rows if (r["width"], r["height"]) == res], res
+
+
+def report_gaps(path: str, unblurred: bool, without: tuple[int, ...] = ()) -> None:
+    rows, res = table_rows(path)
     if unblurred:
         rows = rows + unblurred_frames(rows)
     kind = "with every configuration's unblurred frame" if unblurred else "as run"

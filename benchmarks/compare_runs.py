@@ -25,12 +25,15 @@ from wgpu_psrao.errors import culprit
 
 KEY = ("scene", "width", "height", "method", "march", "layers", "adaptive", "back_resolution",
        "samples", "steps", "blur_radius", "blur_fit")  # fmt: skip
+#: columns a run before them does not have: there every row is their empty value
+NEWER = ("ao_resolution",)
 
 
 def read_rows(path: str) -> dict[tuple, dict]:
     try:
         rows = report.read_csv(path)
-        return {tuple(r[k] for k in KEY): r for r in rows if fronts.finite(r["mae"])}
+        key = lambda r: (*(r[k] for k in KEY), *(r.get(k, "") for k in NEWER))  # noqa: E731
+        return {key(r): r for r in rows if fronts.finite(r["mae"])}
     except (OSError, ValueError, KeyError, TypeError) as e:
         raise culprit(path, f"is not a bench run's runs.csv ({e})") from None
 

@@ -25,6 +25,7 @@ import numpy as np
 from .camera import Camera
 from .errors import DeviceError, InputError, culprit
 from .frame import (
+    AO_UPSAMPLED,
     BACK,
     FRAME_BUFFERS,
     MIPMAPPED,
@@ -104,7 +105,7 @@ class FrameResult:
 GPU_OUTPUTS = {
     "ao": "ao",
     "ao_blurred": "ao_blurred",
-    "ao_full": "ao_full",
+    AO_UPSAMPLED: AO_UPSAMPLED,
     "image": "color",
     "position": "position",
     "normal": "normal",

@@ -87,13 +87,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         if (tap.w <= 0.0) {
             continue;
         }
-        let dz = (tap.w - nz.w) / (ps_frame.blur_depth_sigma * nz.w);
         let fk = f32(k) / sigma_px;
-        // pow(0, y) is undefined in WGSL (exp2(y * log2(0))): handle 0 apart.
-        let agree = dot(tap.xyz, nz.xyz);
-        let power = ps_frame.blur_normal_power;
-        let nw = select(select(0.0, pow(agree, power), agree > 0.0), 1.0, power == 0.0);
-        let wgt = exp(-0.5 * fk * fk - dz * dz) * nw;
+        let terms = ps_surface_terms(nz, tap);
+        let wgt = exp(-0.5 * fk * fk - terms.x) * terms.y;
         let a = textureLoad(in_ao, at, 0).x;
         sum += wgt * a;
         weight += wgt;

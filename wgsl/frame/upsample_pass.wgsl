@@ -18,12 +18,8 @@
 
 // The blur's weight of a neighbour with normal and view depth `q` for a pixel `p`.
 fn surface_weight(p: vec4f, q: vec4f) -> f32 {
-    let dz = (q.w - p.w) / (ps_frame.blur_depth_sigma * p.w);
-    let agree = dot(q.xyz, p.xyz);
-    let power = ps_frame.blur_normal_power;
-    // pow(0, y) is undefined in WGSL: handle 0 apart (as the blur does)
-    let nw = select(select(0.0, pow(agree, power), agree > 0.0), 1.0, power == 0.0);
-    return exp(-dz * dz) * nw;
+    let terms = ps_surface_terms(p, q);
+    return exp(-terms.x) * terms.y;
 }
 
 @compute @workgroup_size(8, 8)

@@ -43,6 +43,19 @@ fn ps_ao_gbuffer_texel(t: vec2i) -> vec2i {
 //!endif
 }
 
+// The blur's surface terms of a neighbour with normal and view depth `q` (xyz, w) for
+// a pixel `p`: x = (dz / (sigma z))^2, its relative depth difference's, and
+// y = max(0, n . n')^power; the blur's weight is exp(-(spatial) - x) y, the upsample's
+// exp(-x) y (blur_pass.wgsl, upsample_pass.wgsl).
+fn ps_surface_terms(p: vec4f, q: vec4f) -> vec2f {
+    let dz = (q.w - p.w) / (ps_frame.blur_depth_sigma * p.w);
+    let agree = dot(q.xyz, p.xyz);
+    let power = ps_frame.blur_normal_power;
+    // pow(0, y) is undefined in WGSL (exp2(y * log2(0))): handle 0 apart.
+    let nw = select(select(0.0, pow(agree, power), agree > 0.0), 1.0, power == 0.0);
+    return vec2f(dz * dz, nw);
+}
+
 // The back layer's grid with --back-resolution half: one cell per 2 x 2 block of
 // the render grid (frame.FramePlan.back_size); the back passes' per-pixel words
 // and the back layer's textures are on it.

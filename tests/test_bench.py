@@ -51,7 +51,7 @@ def test_adaptive_runs_are_the_layered_twins_of_the_adaptive_grid():
     layered ones over the grid's adaptive storages, samples and steps (caps)."""
     full = bench.FULL
     cfgs = bench.configs(full)
-    adaptive = [c for c in cfgs if c.adaptive]
+    adaptive = [c for c in cfgs if c.adaptive and c.ao_resolution == "full"]
     plain = [c for c in cfgs if not c.adaptive]
     assert all(replace(c, adaptive=False) in plain for c in adaptive)
     assert all(c.method == "psrao" and c.layers >= 2 for c in adaptive)
@@ -83,31 +83,33 @@ def test_adaptive_runs_are_the_layered_twins_of_the_adaptive_grid():
 
 def test_half_back_grid_runs_are_the_two_layer_twins_of_its_storages():
     """--back-resolution half runs again every two-layer configuration of the grid's
-    half storages, both marches, under a label of their own within the two-layer family."""
+    half storages, both marches (their --adaptive twins and AO grids with them), under
+    a label of their own within the two-layer family; and every vbao+back
+    configuration under its own label, which describe() marks."""
     full = bench.FULL
     cfgs = bench.configs(full)
     half = [c for c in cfgs if c.back_resolution == "half"]
-    assert half and all(c.layers == 2 and c.label.endswith(bench.HALF_SUFFIX) for c in half)
-    assert {c.march for c in half} == set(full.marches)
-    # (the AO on half the grid runs on the full back grid only: its own test)
-    two = [
-        c
-        for c in cfgs
-        if c.layers == 2 and c.back_resolution == "full" and c.ao_resolution == "full"
-    ]
-    twins = [c for c in two if c.label.split("/")[-1] in full.half_storages]
+    ours = [c for c in half if c.method == "psrao"]
+    assert ours and all(c.layers == 2 and c.label.endswith(bench.HALF_SUFFIX) for c in ours)
+    assert {c.march for c in ours} == set(full.marches)
+    two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full"]
+    twins = [c for c in two if c.method != "psrao" or c.label.split("/")[-1] in full.half_storages]
     assert sorted(map(repr, (replace(c, back_resolution="half") for c in twins))) == sorted(
         map(repr, half)
     )
     assert all(c.back_resolution_column == "half" for c in half)
     assert {c.back_resolution_column for c in cfgs if c.layers == 1} == {""}
-    assert all(c.label.startswith(("psrao+back/", "psrao-h+back/")) for c in half)
+    assert all(c.label.startswith(("psrao+back/", "psrao-h+back/")) for c in ours)
+    assert {c.label for c in half if c.method != "psrao"} == {"vbao+back"}
+    row = {"method": "vbao+back", "samples": 4, "steps": 8, "back_resolution": "half"}
+    assert bench.fronts.describe(row) == "4x8 back-half"
+    assert bench.fronts.describe({**row, "method": "psrao+back/packed32-half"}) == "4x8"
 
 
 def test_half_ao_runs_are_twins_under_their_own_label():
-    """--ao-resolution half runs again psrao's two-layer configurations on the full back
-    grid (no --adaptive) and the peers' of Grid.half_ao_methods at its sample counts,
-    under the same labels: each method's front holds both grids."""
+    """--ao-resolution half runs again psrao's two-layer configurations (either back
+    grid, with --adaptive or not) and the peers' of Grid.half_ao_methods at its sample
+    counts, under the same labels: each method's front holds both grids."""
     full = bench.FULL
     cfgs = bench.configs(full)
     half = [c for c in cfgs if c.ao_resolution == "half"]
@@ -116,13 +118,10 @@ def test_half_ao_runs_are_twins_under_their_own_label():
     assert all(c.ao_resolution_column == "half" for c in half)
     assert {c.ao_resolution_column for c in cfgs if c.ao_resolution == "full"} == {""}
     ours = [c for c in half if c.method == "psrao"]
-    assert ours and all(c.layers == 2 and c.back_resolution == "full" for c in ours)
-    assert not any(c.adaptive for c in half)
-    twins = [
-        c
-        for c in cfgs
-        if c.ao_resolution == "full" and not c.adaptive and bench.grid.half_ao(full, c)
-    ]
+    assert ours and all(c.layers == 2 for c in ours)
+    assert {c.back_resolution for c in ours} == {"full", "half"}
+    assert any(c.adaptive for c in ours)
+    twins = [c for c in cfgs if c.ao_resolution == "full" and bench.grid.half_ao(full, c)]
     assert sorted(map(repr, (replace(c, ao_resolution="half") for c in twins))) == sorted(
         map(repr, half)
     )
@@ -168,12 +167,13 @@ def test_march_is_a_grid_dimension(grid):
             assert c.label.startswith(f"psrao{back}/") and c.steps in g.steps
         else:
             assert c.label.startswith(f"psrao-h{back}/") and c.steps in g.caps
-    # vbao+back: every configuration of vbao again, on the full back grid
+    # vbao+back: every configuration of vbao again, on either back grid
     vb = [c for c in cfgs if c.method == "vbao"]
-    assert {(c.samples, c.steps) for c in vb if c.layers == 2} == {
-        (c.samples, c.steps) for c in vb if c.layers == 1
-    }
-    assert {c.back_resolution_column for c in vb} == {"", "full"}
+    for res in ("full", "half"):
+        assert {(c.samples, c.steps) for c in vb if c.layers == 2 and c.back_resolution == res} == {
+            (c.samples, c.steps) for c in vb if c.layers == 1
+        }
+    assert {c.back_resolution_column for c in vb} == {"", "full", "half"}
     # the back layer: both marches again over the back storages
     two = [c for c in cfgs if c.layers == 2 and c.back_resolution == "full" and c.method == "psrao"]
     assert {c.march for c in two} == set(bench.MARCHES)

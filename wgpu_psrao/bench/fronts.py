@@ -61,7 +61,8 @@ def pool_key(row: dict, field: str) -> tuple:
         # the back layer's grid (--back-resolution; "" in runs before it) changes it too
         key += ("psrao", row["storage"], row["bits"], row["layers"], row.get("back_resolution", ""))
     else:
-        key += (row["method"],)
+        # a layered peer's back grid too (vbao+back on either)
+        key += (row["method"], row.get("back_resolution", ""))
     return key + ((row["march"],) if field == "hiz_ms" else ())
 
 
@@ -132,10 +133,14 @@ def describe(r: dict) -> str:
     """``4x16``: samples x steps; ``4x16 b2`` where the run's blur half-width is not
     the default (Grid.blur_radii), ``4x16 b2 mean`` where its estimate is not either
     (Grid.blur_fits); ``8x16 adaptive`` for psrao's --adaptive, ``4x8 ao-half`` for
-    the AO on half the grid (--ao-resolution half)."""
+    the AO on half the grid (--ao-resolution half), ``4x8 back-half`` for a layered
+    peer's back layer on half the grid (--back-resolution half)."""
     steps = f"x{r['steps']}" if r["steps"] != "" else ""
     adaptive = " adaptive" if r.get("adaptive") in (1, True) else ""
     adaptive += " ao-half" if r.get("ao_resolution") == "half" else ""
+    # psrao's label names its back grid (-half); a layered peer's configuration does
+    if not is_ours(r["method"]) and r.get("back_resolution") == "half":
+        adaptive += " back-half"
     blur = r.get("blur_radius", "")
     extra = f" b{blur}" if blur not in ("", None, DEFAULT_BLUR_RADIUS) else ""
     fit = r.get("blur_fit", "")

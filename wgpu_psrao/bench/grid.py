@@ -64,8 +64,10 @@ class Grid:
     layered_peers: tuple[str, ...] = ("vbao",)
     # these methods' configurations at these sample counts run again with the AO on
     # half the grid (--ao-resolution half; the same label, runs.csv ``ao_resolution``):
-    # psrao's with two layers on the full back grid, without --adaptive, and every one
-    # of the peers'. The cheap end is where a quarter of the AO's work can buy a frame
+    # psrao's with two layers (either back grid, and their --adaptive twins) and every
+    # one of the peers'. The cheap end is where a quarter of the AO's work can buy a
+    # frame, and there the back layer's half grid saves psrao 2.6 ms at equal MAE
+    # (default, 8x8 b3 ao-half, in turn: 25.8 -> 23.2 ms, 0.0139 -> 0.0141)
     half_ao_methods: tuple[str, ...] = ()
     half_ao_samples: tuple[int, ...] = ()
     adaptive_samples: tuple[int, ...] = (2, 4, 8, 16, 32, 64)
@@ -281,7 +283,7 @@ def half_ao(grid: Grid, cfg: Config) -> bool:
     """Whether ``cfg`` runs again with the AO on half the grid (Grid.half_ao_methods)."""
     if cfg.method not in grid.half_ao_methods or cfg.samples not in grid.half_ao_samples:
         return False
-    return cfg.method != "psrao" or (cfg.layers == 2 and cfg.back_resolution == "full")
+    return cfg.method != "psrao" or cfg.layers == 2
 
 
 def configs(grid: Grid) -> list[Config]:
@@ -322,20 +324,28 @@ def configs(grid: Grid) -> list[Config]:
             adaptive_steps = grid.adaptive_caps if march == "hierarchical" else grid.adaptive_steps
             for key in storages:
                 storage, bits = storage_of(key)
-                grids = ["full"] + ["half"] * (layers == 2 and key in grid.half_storages)
-                for res in grids:
-                    for samples in grid.samples:
-                        for st in steps:
+                # the back layer's half grid: psrao's over grid.half_storages, the
+                # layered peers' (vbao+back: the same label, runs.csv back_resolution)
+                half = key in grid.half_storages if method == "psrao" else True
+                grids = ["full"] + ["half"] * (layers == 2 and half)
+                # a label's configurations by samples, then steps (interleaved); its
+                # back grids' twins together (vbao+back holds both under one label)
+                for samples in grid.samples:
+                    for st in steps:
+                        for res in grids:
                             cfg = Config(method, storage, bits, samples, st, march, layers)
                             cfg = replace(cfg, back_resolution=res)
-                            out.append(cfg)
-                            if half_ao(grid, cfg):
-                                out.append(replace(cfg, ao_resolution="half"))
+                            twins = [cfg]
                             if (
                                 layers >= 2
+                                and method == "psrao"
                                 and key in grid.adaptive_storages
                                 and samples in grid.adaptive_samples
                                 and st in adaptive_steps
                             ):
-                                out.append(replace(cfg, adaptive=True))
+                                twins.append(replace(cfg, adaptive=True))
+                            for c in twins:
+                                out.append(c)
+                                if half_ao(grid, c):
+                                    out.append(replace(c, ao_resolution="half"))
     return interleaved(out)

@@ -1,6 +1,7 @@
 """Benchmark analysis: how far each of psrao's fronts is from its target, from a run's rows.
 
     python benchmarks/front_gaps.py RUNS_CSV [--unblurred] [--without-blur-radii A,B]
+                                    [--drop KEY=V,KEY=V ...]
 
 Reads a finished run's runs.csv (docs/figures/bench_runs_full.csv is the committed
 one), pools its passes as the report does (fronts.pooled) and reads, at the table's
@@ -12,7 +13,10 @@ meet the target (median and largest over those budgets), with the span of budget
 (the sum of its passes without the two blur passes, the MAE before the blur: what
 ``--no-blur`` renders), to see whether the blur's cost is what the cheap end lacks.
 ``--without-blur-radii A,B`` leaves out the runs blurred at those half-widths, to read
-what a part of the grid's blur ladder does to the fronts within one run.
+what a part of the grid's blur ladder does to the fronts within one run; ``--drop
+KEY=V,KEY=V`` (repeatable) leaves out the rows whose runs.csv columns hold all of
+those values (``--drop ao_resolution=half,back_resolution=half``: one part of a grid
+dimension), for the same question about any part of the grid.
 Measures nothing; a missing or malformed file exits 2 with one line.
 """
 
@@ -119,7 +123,32 @@ def table_rows(path: str) -> tuple[list[dict], tuple[int, int]]:
     return [r for r in rows if (r["width"], r["height"]) == res], res
 
 
-def report_gaps(path: str, unblurred: bool, without: tuple[int, ...] = ()) -> None:
+def parse_drop(text: str) -> dict[str, str]:
+    """``KEY=V,KEY=V`` -> {KEY: V}; else one line naming --drop."""
+    out = {}
+    for part in text.split(","):
+        key, sep, value = part.partition("=")
+        if not (sep and key):
+            raise culprit("--drop", f"'{text}' is not KEY=VALUE[,KEY=VALUE]")
+        out[key] = value
+    return out
+
+
+def dropped(rows: list[dict], drops: list[dict[str, str]]) -> list[dict]:
+    """``rows`` without those whose columns hold every value of one of ``drops`` (the
+    values compared as the CSV writes them; a column no row has is an error)."""
+    for d in drops:
+        for key in d:
+            if rows and key not in rows[0]:
+                raise culprit("--drop", f"runs.csv has no column {key!r}")
+    return [
+        r for r in rows if not any(all(str(r.get(k, "")) == v for k, v in d.items()) for d in drops)
+    ]
+
+
+def report_gaps(
+    path: str, unblurred: bool, without: tuple[int, ...] = (), drops: list | None = None
+) -> None:
     rows, res = table_rows(path)
     if unblurred:
         rows = rows + unblurred_frames(rows)
@@ -127,6 +156,11 @@ def report_gaps(path: str, unblurred: bool, without: tuple[int, ...] = ()) -> No
     if without:
         rows = [r for r in rows if r.get("blur_radius") not in without]
         kind += ", without the runs blurred at half-width " + ", ".join(map(str, without))
+    if drops:
+        n = len(rows)
+        rows = dropped(rows, drops)
+        words = "; ".join(",".join(f"{k}={v}" for k, v in d.items()) for d in drops)
+        kind += f", without the {n - len(rows)} rows of {words}"
     print(f"{path}, {res[0]}x{res[1]}, {kind}:")
     for name, (c, factor) in front_checks(rows).items():
         print(gap_line(name, c, factor), flush=True)
@@ -137,12 +171,14 @@ def main() -> int:
     ap.add_argument("runs_csv", metavar="RUNS_CSV")
     ap.add_argument("--unblurred", action="store_true")
     ap.add_argument("--without-blur-radii", default="", metavar="A,B")
+    ap.add_argument("--drop", action="append", default=[], metavar="KEY=V,KEY=V")
     args = ap.parse_args()
 
     def body():
         raw = args.without_blur_radii
         without = tuple(parse_list(raw, "--without-blur-radii")) if raw else ()
-        report_gaps(args.runs_csv, args.unblurred, without)
+        drops = [parse_drop(d) for d in args.drop]
+        report_gaps(args.runs_csv, args.unblurred, without, drops)
 
     return exits_on_error("front_gaps.py", body)
 

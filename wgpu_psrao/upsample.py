@@ -27,15 +27,24 @@ def surface_weights(own: np.ndarray, other: np.ndarray, sigma: float, power: flo
 
 
 def upsample_ao(
-    ao: np.ndarray, position: np.ndarray, normal: np.ndarray, sigma: float, power: float
+    ao: np.ndarray,
+    position: np.ndarray,
+    normal: np.ndarray,
+    sigma: float,
+    power: float,
+    weights=None,
 ) -> np.ndarray:
     """(H, W) float32 AO from ``ao`` on the half grid ((H + 1) // 2, (W + 1) // 2),
-    with the image's ``position`` (w: covered) and ``normal`` (w: view depth), (H, W, 4)."""
+    with the image's ``position`` (w: covered) and ``normal`` (w: view depth), (H, W, 4).
+    ``weights(own_position, own_normal, their_position, their_normal)``, float64 arrays
+    like ``position`` and ``normal``, replaces the blur's surface weights (what the
+    pass computes): for measuring other rules (benchmarks/upsample_floor.py)."""
     h, w = position.shape[:2]
     hh, wh = ao.shape
     assert (hh, wh) == ((h + 1) // 2, (w + 1) // 2), (ao.shape, position.shape)
     y, x = np.mgrid[0:h, 0:w]
     own = normal.astype(np.float64)
+    at = position.astype(np.float64)
     covered = position[..., 3] != 0.0
     total = np.zeros((h, w))
     weight = np.zeros((h, w))
@@ -49,7 +58,10 @@ def upsample_ao(
             qy = np.minimum(y // 2 + dy, hh - 1)
             use = (bx * by > 0.0) & covered & (position[2 * qy, 2 * qx, 3] != 0.0)
             with np.errstate(divide="ignore", invalid="ignore"):
-                sw = surface_weights(own, own[2 * qy, 2 * qx], sigma, power)
+                if weights is None:
+                    sw = surface_weights(own, own[2 * qy, 2 * qx], sigma, power)
+                else:
+                    sw = weights(at, own, at[2 * qy, 2 * qx], own[2 * qy, 2 * qx])
             sw = np.where(use, sw, 0.0)
             a = ao[qy, qx].astype(np.float64)
             total += bx * by * sw * a

@@ -24,6 +24,14 @@ def parse_size(text: str, flag: str) -> tuple[int, int]:
     return int(w), int(h)
 
 
+def positive_int(text: str, flag: str) -> int:
+    """A whole number of at least 1; else one line naming ``flag`` (argparse's own
+    type errors print the usage too)."""
+    if not text.isdigit() or int(text) < 1:
+        raise culprit(flag, f"'{text}' is not a positive whole number")
+    return int(text)
+
+
 def parse_list(text: str, flag: str, kind: Callable[[str], object] = int) -> list:
     """``a,b,c`` -> [kind(a), kind(b), kind(c)], at least one; else one line naming ``flag``."""
     try:

@@ -24,10 +24,15 @@ CASES = [
     ("thickness.py", ["--thickness", "thin"], "--thickness"),
     ("front_gaps.py", ["no_such_runs.csv"], "no_such_runs.csv"),
     ("front_gaps.py", ["x.csv", "--without-blur-radii", "3,a"], "--without-blur-radii"),
+    ("front_gaps.py", ["x.csv", "--drop", "ao_resolution"], "--drop"),
     ("half_res.py", ["no_such_runs.csv"], "no_such_runs.csv"),
     ("compare_runs.py", ["no_such_old.csv", "x.csv"], "no_such_old.csv"),
     ("decide_fronts.py", ["no_such_runs.csv"], "no_such_runs.csv"),
     ("decide_fronts.py", ["x.csv", "--rounds", "0"], "--rounds"),
+    ("upsample_floor.py", ["--size", "1x"], "--size"),
+    ("upsample_floor.py", ["--rays", "many"], "--rays"),
+    ("transfer.py", ["x.csv", "--rounds", "0"], "--rounds"),
+    ("transfer.py", ["no_such_runs.csv"], "no_such_runs.csv"),
 ]
 
 
@@ -198,3 +203,58 @@ def test_decide_fronts_members_and_verdicts(monkeypatch):
     # 11: ours 0.02 at or below the peer's 0.03 at every timing
     got = verdicts(ours, peer, 1.0, [10.0, 21.5, 20.0, 11.0])
     assert got == ["contested", "above", "contested", "below"]
+
+
+def test_transfer_picks_each_familys_front_once(monkeypatch):
+    """transfer.py renders the fronts' members of every family on every source scene,
+    a configuration on two scenes' fronts once, and no dominated one."""
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from transfer import families, picked
+
+    def row(scene, method, samples, t, mae, **extra):
+        return {
+            "scene": scene, "width": 192, "height": 144, "method": method, "storage": "",
+            "bits": "", "march": extra.get("march", ""), "layers": extra.get("layers", ""),
+            "adaptive": "", "back_resolution": "", "ao_resolution": "", "samples": samples,
+            "steps": 8, "blur_radius": 4, "blur_fit": "line", "sum_pass_ms": t, "mae": mae,
+        }  # fmt: skip
+
+    two = dict(march="linear", layers=2)
+    rows = [
+        row("a", "psrao+back/float", 1, 10.0, 0.05, **two),
+        row("a", "psrao+back/float", 2, 12.0, 0.06, **two),  # dominated on a
+        row("a", "psrao+back/float", 4, 20.0, 0.02, **two),
+        row("a", "gtao", 1, 5.0, 0.08),
+        row("b", "gtao", 1, 6.0, 0.09),  # the same configuration on b's front
+        row("b", "gtao", 2, 7.0, 0.10),  # dominated on b
+        row("b", "vbao", 1, 6.0, 0.04),
+    ]
+    fam = families([r for r in rows if r["scene"] == "a"])
+    assert len(fam["psrao two layers"]) == 3 and fam["vbao"] == [] and len(fam["gtao"]) == 1
+    got = sorted((r["method"], r["samples"]) for r in picked(rows, ["a", "b"]))
+    assert got == [("gtao", 1), ("psrao+back/float", 1), ("psrao+back/float", 4), ("vbao", 1)]
+    with pytest.raises(Exception, match="--from"):
+        picked(rows, ["c"])
+
+
+def test_front_gaps_drops_rows_holding_every_value(monkeypatch):
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from front_gaps import dropped, parse_drop
+
+    from wgpu_psrao.errors import PsraoError
+
+    rows = [
+        {"method": "gtao", "ao_resolution": "half", "back_resolution": ""},
+        {"method": "vbao+back", "ao_resolution": "half", "back_resolution": "half"},
+        {"method": "vbao+back", "ao_resolution": "", "back_resolution": "half"},
+        {"method": "psrao+back/float", "ao_resolution": "", "back_resolution": "full"},
+    ]
+    both = parse_drop("ao_resolution=half,back_resolution=half")
+    assert both == {"ao_resolution": "half", "back_resolution": "half"}
+    assert [r["method"] for r in dropped(rows, [both])] == [
+        "gtao", "vbao+back", "psrao+back/float",
+    ]  # fmt: skip
+    assert len(dropped(rows, [both, {"method": "gtao"}])) == 2
+    assert dropped(rows, []) == rows
+    with pytest.raises(PsraoError, match="no column"):
+        dropped(rows, [{"no_such": "1"}])

@@ -107,9 +107,10 @@ def run(path: str, sources: list[str], target: str, rounds: int, frames: int, ra
         settings = [settings_of_row(base, r) for r in members]
         out = measured_in_turn(renderer, ref, mask, settings, rounds, frames)
         new = []
-        for r, o in zip(members, out, strict=True):
+        for r, o, s in zip(members, out, settings, strict=True):
             e = o["err"]
-            new.append({**retimed_row(r, o), "scene": target, "mae": e["mae"], "bias": e["bias"]})
+            here = {"scene": target, "guard_band": renderer.guard_band(s)}  # what pools
+            new.append({**retimed_row(r, o), **here, "mae": e["mae"], "bias": e["bias"]})
         new = fronts.pooled(new)
         print(
             f"{target} ({res[0]}x{res[1]}): the {len(members)} front configurations of "

@@ -50,6 +50,20 @@ def unblurred_frames(rows: list[dict]) -> list[dict]:
     return list(out.values())
 
 
+def families(rows: list[dict]) -> dict[str, list[dict]]:
+    """One scene's rows by the families the checks at every budget compare: psrao with
+    two layers (both marches), psrao's hierarchical march (one or two layers), GTAO,
+    vbao and vbao+back."""
+
+    def method(name):
+        return [r for r in rows if r["method"] == name]
+
+    two = fronts.family(rows, fronts.LINEAR_BACK) + fronts.family(rows, fronts.HIER_BACK)
+    hier = fronts.family(rows, fronts.HIER) + fronts.family(rows, fronts.HIER_BACK)
+    peers = {name: method(name) for name in ("gtao", "vbao", "vbao+back")}
+    return {"psrao two layers": two, "psrao-h": hier, **peers}
+
+
 def check_sides(rows: list[dict]) -> dict[str, tuple[list[dict], list[dict], float]]:
     """The checks at every budget of issues 10 and 11 as (ours, the peer's rows, factor):
     the families checks.layer_checks and checks.thin_check compare (a test holds the
@@ -57,32 +71,26 @@ def check_sides(rows: list[dict]) -> dict[str, tuple[list[dict], list[dict], flo
     by_scene: dict[str, list[dict]] = {}
     for r in rows:
         by_scene.setdefault(r["scene"], []).append(r)
-
-    def two(sel):
-        return fronts.family(sel, fronts.LINEAR_BACK) + fronts.family(sel, fronts.HIER_BACK)
-
-    def method(sel, name):
-        return [r for r in sel if r["method"] == name]
+    fam = {scene: families(sel) for scene, sel in by_scene.items()}
+    none = families([])
 
     out = {}
-    sel = by_scene.get("default", [])
-    out["issue 11, default: two layers <= 0.5 x GTAO"] = (two(sel), method(sel, "gtao"), 0.5)
+    f = fam.get("default", none)
+    out["issue 11, default: two layers <= 0.5 x GTAO"] = (f["psrao two layers"], f["gtao"], 0.5)
     for scene in ("open", "bunny"):
-        sel = by_scene.get(scene, [])
+        f = fam.get(scene, none)
         for peer in ("gtao", "vbao", "vbao+back"):
-            out[f"issue 11, {scene}: two layers <= {peer}"] = (two(sel), method(sel, peer), 1.0)
-    sel = by_scene.get("thin", [])
-    hier = fronts.family(sel, fronts.HIER) + fronts.family(sel, fronts.HIER_BACK)
+            out[f"issue 11, {scene}: two layers <= {peer}"] = (f["psrao two layers"], f[peer], 1.0)
     out["issue 10, thin: hierarchical <= 0.5 x the best peer"] = (
-        hier,
-        fronts.screen_space_peers(sel),
+        fam.get("thin", none)["psrao-h"],
+        fronts.screen_space_peers(by_scene.get("thin", [])),
         0.5,
     )
     sel = by_scene.get("bunny", [])
     for prefix, words in ((fronts.HIER, "one layer"), (fronts.HIER_BACK, "two layers")):
         out[f"issue 10, bunny: hierarchical, {words} <= GTAO"] = (
             fronts.family(sel, prefix),
-            method(sel, "gtao"),
+            fam.get("bunny", none)["gtao"],
             1.0,
         )
     return {k: v for k, v in out.items() if v[0] and v[1]}

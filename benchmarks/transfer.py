@@ -30,8 +30,8 @@ from common import (
     positive_int,
     scenes_with_reference,
 )
-from decide_fronts import front_members, retimed_row, row_key, settings_of_row
-from front_gaps import gap_line, table_rows
+from decide_fronts import ROW_KEY, front_members, retimed_row, settings_of_row
+from front_gaps import families, gap_line, table_rows
 
 from wgpu_psrao.bench import checks, fronts
 from wgpu_psrao.bench.scenes import scene_path
@@ -39,22 +39,6 @@ from wgpu_psrao.errors import culprit
 
 #: the budgets (ms) at which each family's best MAE is printed
 BUDGETS = (15.0, 20.0, 30.0, 45.0, 64.0, 100.0)
-
-
-def families(rows: list[dict]) -> dict[str, list[dict]]:
-    """One scene's rows by the families the checks compare."""
-
-    def method(name):
-        return [r for r in rows if r["method"] == name]
-
-    return {
-        "psrao two layers": fronts.family(rows, fronts.LINEAR_BACK)
-        + fronts.family(rows, fronts.HIER_BACK),
-        "psrao-h": fronts.family(rows, fronts.HIER) + fronts.family(rows, fronts.HIER_BACK),
-        "gtao": method("gtao"),
-        "vbao": method("vbao"),
-        "vbao+back": method("vbao+back"),
-    }
 
 
 def picked(rows: list[dict], sources: list[str]) -> list[dict]:
@@ -66,7 +50,8 @@ def picked(rows: list[dict], sources: list[str]) -> list[dict]:
             raise culprit("--from", f"the run has no rows of scene {scene!r}")
         for fam in families(sel).values():
             for r in front_members(fam, "sum_pass_ms"):
-                out.setdefault(row_key(r)[1:], r)  # the same configuration from two scenes
+                # the same configuration on two scenes' fronts is rendered once
+                out.setdefault(tuple(r.get(k) for k in ROW_KEY if k != "scene"), r)
     return list(out.values())
 
 

@@ -36,7 +36,7 @@ from common import exits_on_error, measured_in_turn, scenes_with_reference
 from front_gaps import check_sides, table_rows
 
 from wgpu_psrao.bench import fronts
-from wgpu_psrao.bench.grid import PACKED_BITS, Config
+from wgpu_psrao.bench.grid import PACKED_BITS, SLICES_PREFIX, Config
 from wgpu_psrao.bench.runner import settings_of
 from wgpu_psrao.errors import culprit
 
@@ -127,6 +127,7 @@ def settings_of_row(base, r: dict):
         adaptive=r.get("adaptive") in (1, True, "1", "True"),
         back_resolution=r.get("back_resolution") or "full",
         ao_resolution=r.get("ao_resolution") or "full",
+        estimator="slices" if label.startswith(SLICES_PREFIX) else "rays",
     )
     if cfg.label != label:
         raise culprit("RUNS_CSV", f"row label {label!r} does not parse (read as {cfg.label!r})")

@@ -58,7 +58,7 @@ def families(rows: list[dict]) -> dict[str, list[dict]]:
     def method(name):
         return [r for r in rows if r["method"] == name]
 
-    two = fronts.family(rows, fronts.LINEAR_BACK) + fronts.family(rows, fronts.HIER_BACK)
+    two = [r for prefix in fronts.TWO_LAYERS for r in fronts.family(rows, prefix)]
     hier = fronts.family(rows, fronts.HIER) + fronts.family(rows, fronts.HIER_BACK)
     peers = {name: method(name) for name in ("gtao", "vbao", "vbao+back")}
     return {"psrao two layers": two, "psrao-h": hier, **peers}

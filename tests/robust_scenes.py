@@ -193,10 +193,12 @@ def render_case(
     r=None,
     march="linear",
     directions="auto",
+    estimator="rays",
 ):
     s = Settings(
         march=march,
         directions=directions,
+        estimator=estimator,
         width=W,
         height=H,
         storage=storage,

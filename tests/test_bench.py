@@ -99,7 +99,7 @@ def test_half_back_grid_runs_are_the_two_layer_twins_of_its_storages():
     )
     assert all(c.back_resolution_column == "half" for c in half)
     assert {c.back_resolution_column for c in cfgs if c.layers == 1} == {""}
-    assert all(c.label.startswith(("psrao+back/", "psrao-h+back/")) for c in ours)
+    assert all(c.label.startswith(("psrao+back/", "psrao-h+back/", "psrao-s+back/")) for c in ours)
     assert {c.label for c in half if c.method != "psrao"} == {"vbao+back"}
     row = {"method": "vbao+back", "samples": 4, "steps": 8, "back_resolution": "half"}
     assert bench.fronts.describe(row) == "4x8 back-half"
@@ -163,6 +163,10 @@ def test_march_is_a_grid_dimension(grid):
             # the peers that read the back layer run again with it: vbao+back
             assert c.layers == 1 or (c.method in g.layered_peers and c.layers == 2)
             assert c.label == c.method + back
+        elif c.estimator == "slices":
+            # the slice estimator: its own label, the linear march, one or two layers
+            assert c.march == "linear" and c.layers <= 2 and not c.adaptive
+            assert c.label.startswith(f"psrao-s{back}/") and c.steps in g.steps
         elif c.march == "linear":
             assert c.label.startswith(f"psrao{back}/") and c.steps in g.steps
         else:
@@ -516,7 +520,9 @@ def test_tiny_bench_end_to_end(tmp_path, capsys):
         family = (
             head.removesuffix("+back").removesuffix("+peel") + "/" if "/" in r["method"] else ""
         )
-        want = {"psrao/": "linear", "psrao-h/": "hierarchical"}.get(family, "")
+        want = {"psrao/": "linear", "psrao-h/": "hierarchical", "psrao-s/": "linear"}.get(
+            family, ""
+        )
         assert r["march"] == want, r
         # and the layers column the back layer's suffix
         layers = "3" if "+peel/" in r["method"] else "2" if "+back" in r["method"] else "1"

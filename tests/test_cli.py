@@ -109,6 +109,11 @@ def test_iterations_view_exports_the_marchs_iterations_per_direction(tmp_path):
         (["--width", "0"], "--width"),
         (["--width", "99999999"], "(got 99999999)"),  # the integer as given, not 1e+08
         (["--frobnicate"], "frobnicate"),
+        (["--estimator", "beams"], "--estimator"),
+        (["--estimator", "slices", "--march", "hierarchical"], "--march"),
+        (["--estimator", "slices", "--falloff", "linear"], "--falloff"),
+        (["--estimator", "slices", "--layers", "3"], "--layers"),
+        (["--estimator", "slices", "--adaptive"], "--adaptive"),
     ],
 )
 def test_bad_flags_exit_2_and_keep_existing_output(tmp_path, capsys, args, culprit):

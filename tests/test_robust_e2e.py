@@ -21,7 +21,7 @@ from wgpu_psrao.settings import Settings
 pytestmark = gpu
 
 STORAGES = ["float", "triangle-id", "packed"]
-N_TESTS = 27  # analytic-scene comparisons in this module (Bonferroni)
+N_TESTS = 32  # analytic-scene comparisons in this module (Bonferroni)
 
 
 def check_case(case, storage, **kw):
@@ -77,6 +77,19 @@ def test_v_groove_hierarchical(alpha):
 
 def test_ceiling_hierarchical():
     assert_matches(S.ceiling_case(), "float", march="hierarchical")
+
+
+# The slice estimator (--estimator slices) on the same oracles: every slice tests its
+# taps' triangles against 32 directions, so its error per slice is at most a binary
+# direction's and the tolerance (from --samples as directions) holds for it too.
+@pytest.mark.parametrize("alpha", [60, 90, 120])
+def test_v_groove_slices(alpha):
+    assert_matches(S.groove_case(alpha), "float", estimator="slices", samples=32, steps=64)
+
+
+@pytest.mark.parametrize("storage", ["float", "packed"])
+def test_floor_beside_wall_slices(storage):
+    assert_matches(S.floor_wall_case(), storage, estimator="slices", samples=32, steps=64)
 
 
 # The lattice directions (--directions lattice; the hierarchical march's above take it
@@ -176,7 +189,9 @@ def test_lone_plane_zero_occlusion_hierarchical(storage, bits):
 
 
 # ---------------------------------------------------------------- invariance
-def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None, march="linear"):
+def floor_wall_render(
+    scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None, march="linear", estimator="rays"
+):
     c = S.floor_wall_case()
     sh = np.asarray(shift)
     tris = c.tris * scale + sh
@@ -195,6 +210,7 @@ def floor_wall_render(scale=1.0, shift=(0.0, 0.0, 0.0), storage="float", r=None,
         radius=c.radius * scale,
         blur=False,
         march=march,
+        estimator=estimator,
     )
     scene = Scene.from_triangles(tris, cam)
     if r is None:
@@ -219,18 +235,19 @@ def same_ao(a, b, mask, samples=32):
     return diff <= allowed
 
 
-def compare_renders(storage, scales=(), shifts=(), march="linear"):
+def compare_renders(storage, scales=(), shifts=(), march="linear", estimator="rays"):
     """The floor beside a wall at scale 1, then scaled / shifted: per variant the
     fraction of pixels with the same coverage, whether the AO is bit-identical on the
     pixels both cover, and (|difference of the mean AO|, allowed)."""
-    r, a, m = floor_wall_render(storage=storage, march=march)
+    kw = {"storage": storage, "march": march, "estimator": estimator}
+    r, a, m = floor_wall_render(**kw)
     out = {}
     for k in scales:
-        r, b, m2 = floor_wall_render(k, storage=storage, r=r, march=march)
+        r, b, m2 = floor_wall_render(k, r=r, **kw)
         mm = m & m2
         out[k] = ((m == m2).mean(), bool(np.array_equal(a[mm], b[mm])), ao_difference(a, b, mm))
     for shift in shifts:
-        r, b, m2 = floor_wall_render(shift=shift, storage=storage, r=r, march=march)
+        r, b, m2 = floor_wall_render(shift=shift, r=r, **kw)
         mm = m & m2
         out[shift] = ((m == m2).mean(), bool(np.array_equal(a[mm], b[mm])), ao_difference(a, b, mm))
     return out
@@ -240,11 +257,16 @@ SCALES = (1024.0, 1000.0, 1e-3)
 SHIFTS = ((1e4, -3e3, 5e4), (123456.789, 0.0, -98765.4321), (1e6, 1e6, 1e6))
 
 
-@pytest.mark.parametrize("march", ["linear", "hierarchical"])
+# the slice estimator (--estimator slices) marches linearly
+MARCHES = [("linear", "rays"), ("hierarchical", "rays"), ("linear", "slices")]
+
+
+@pytest.mark.parametrize("march, estimator", MARCHES)
 @pytest.mark.parametrize("storage", ["float", "packed"])
-def test_scale_invariance(storage, march):
-    # catches: an absolute epsilon anywhere (offset, det, t range, pyramid margins)
-    cmp = compare_renders(storage, scales=SCALES, march=march)
+def test_scale_invariance(storage, march, estimator):
+    # catches: an absolute epsilon anywhere (offset, det, t range, pyramid margins,
+    # the slice estimator's chord clipping)
+    cmp = compare_renders(storage, scales=SCALES, march=march, estimator=estimator)
     for k, (covered, identical, (diff, allowed)) in cmp.items():
         assert covered > 0.99, k
         if k == 1024.0:  # a power of two scales every float operation exactly
@@ -252,11 +274,11 @@ def test_scale_invariance(storage, march):
         assert diff <= allowed, (k, diff, allowed)
 
 
-@pytest.mark.parametrize("march", ["linear", "hierarchical"])
+@pytest.mark.parametrize("march, estimator", MARCHES)
 @pytest.mark.parametrize("storage", ["float", "triangle-id", "packed"])
-def test_far_from_origin(storage, march):
+def test_far_from_origin(storage, march, estimator):
     # catches: world-space float32 positions (rounding at 1e5 is 8e-3, the scene's detail)
-    cmp = compare_renders(storage, shifts=SHIFTS, march=march)
+    cmp = compare_renders(storage, shifts=SHIFTS, march=march, estimator=estimator)
     for shift, (covered, _, (diff, allowed)) in cmp.items():
         assert covered > 0.99, shift
         assert diff <= allowed, (shift, diff, allowed)

@@ -90,6 +90,7 @@ class FramePlan:
     falloff: str
     method: str = "psrao"
     march: str = "linear"  # psrao's march (settings.MARCHES)
+    estimator: str = "rays"  # psrao's directions: one march each, or slices (settings)
     adaptive: bool = False  # psrao: directions after the first only in tiles that need them
     layers: int = 1  # psrao's scene layers (2: the back layer)
     guard: int = 0  # guard band: extra texels on every side of the first passes
@@ -326,6 +327,8 @@ def make_plan(
             Settings.flag_of("view"),
             f"view '{view}' shows {VIEW_SHOWS[view]}: it needs {said} and the effect \"ao\"",
         )
+    if settings.method == "psrao" and settings.estimator == "slices":
+        check_slices(settings)
     wants_ao = "ao" in outputs or (image and view in ("final", "ao", *VIEW_NEEDS))
     ao = "ao" in effects and wants_ao
     blur = ao and "blur" in effects and settings.blur
@@ -348,6 +351,7 @@ def make_plan(
         falloff=settings.falloff,
         method=settings.method,
         march=settings.march,
+        estimator=settings.estimator if settings.method == "psrao" else "rays",
         adaptive=settings.adaptive and settings.method == "psrao",
         layers=settings.layers,
         back_pass=back_pass_for(settings, triangles, guard, atomic64),
@@ -361,6 +365,23 @@ def make_plan(
         blur_fit=settings.blur_fit,
         directions=settings.effective_directions,
     )
+
+
+def check_slices(settings: Settings) -> None:
+    """The slice estimator's limits (ao_slice_pass.wgsl): its slices march the linear
+    way, a sector is occluded or not (no falloff weight), and it reads at most the
+    back layer."""
+    flag = Settings.flag_of("estimator")
+    for key, ok, want in (
+        ("march", settings.march == "linear", "linear"),
+        ("falloff", settings.falloff == "none", "none"),
+        ("layers", settings.layers <= 2, "1 or 2"),
+        ("adaptive", not settings.adaptive, "off"),
+    ):
+        if not ok:
+            got = getattr(settings, key)
+            name = Settings.flag_of(key)
+            raise culprit(name, f"{flag} slices needs {name} {want} (got {got})")
 
 
 # the auto back pass: compute from this many triangles per render pixel, with the

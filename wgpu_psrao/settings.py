@@ -36,6 +36,7 @@ VIEWS = (
 )
 METHODS = ("psrao", "ssao", "hbao", "gtao", "vbao", "alchemy", "rtao")
 MARCHES = ("linear", "hierarchical")
+ESTIMATORS = ("rays", "slices")
 BACK_PASSES = ("auto", "raster", "compute", "fused")
 BACK_RESOLUTIONS = ("full", "half")
 AO_RESOLUTIONS = ("full", "half")
@@ -148,6 +149,18 @@ class Settings:
         "at each) or hierarchical (every texel the ray crosses, tiles in front of the surface "
         "skipped through a depth pyramid, a closed per-texel surface); for hierarchical, "
         "--steps caps the traversal iterations per direction",
+    )
+    estimator: str = setting(
+        "rays",
+        choices=ESTIMATORS,
+        stage="ao",
+        shader=True,
+        help="psrao: how its directions are tested: rays (the thesis: each direction "
+        "marched on its own) or slices (the directions in one plane through the eye share "
+        "one march along its screen line, and each fetched triangle is tested exactly "
+        "against the plane's whole half-circle, 32 directions per slice; --samples counts "
+        "slices, --steps the taps per side; with the linear march, falloff none and at "
+        "most 2 layers; docs/march.md)",
     )
     adaptive: bool = setting(
         False,

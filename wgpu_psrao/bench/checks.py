@@ -19,6 +19,7 @@ from .fronts import (
     LINEAR_PEEL,
     POOLED_PASSES,
     RAY_TRACER,
+    TWO_LAYERS,
     best_within,
     describe,
     family,
@@ -250,7 +251,7 @@ def layer_checks(rows: list[dict], budget: float) -> dict:
         by_scene.setdefault(r["scene"], []).append(r)
 
     def two(sel):
-        return family(sel, LINEAR_BACK) + family(sel, HIER_BACK)
+        return [r for prefix in TWO_LAYERS for r in family(sel, prefix)]
 
     sel = by_scene.get("default", [])
     ours, gtao = two(sel), [r for r in sel if r["method"] == "gtao"]

@@ -9,7 +9,7 @@ import statistics
 from collections import defaultdict
 
 from ..settings import Settings
-from .grid import BACK_SUFFIX, MARCH_PREFIX, PEEL_SUFFIX
+from .grid import BACK_SUFFIX, MARCH_PREFIX, PEEL_SUFFIX, SLICES_PREFIX
 
 OURS = "psrao"  # every label of psrao starts with it, in either march
 HIER = MARCH_PREFIX["hierarchical"] + "/"
@@ -18,8 +18,13 @@ HIER_BACK = MARCH_PREFIX["hierarchical"] + BACK_SUFFIX + "/"
 LINEAR_BACK = MARCH_PREFIX["linear"] + BACK_SUFFIX + "/"
 LINEAR_PEEL = MARCH_PREFIX["linear"] + PEEL_SUFFIX + "/"
 HIER_PEEL = MARCH_PREFIX["hierarchical"] + PEEL_SUFFIX + "/"
-#: psrao's families in the tables: each march, with one layer and with two
-FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK, LINEAR_PEEL, HIER_PEEL)
+SLICES = SLICES_PREFIX + "/"
+SLICES_BACK = SLICES_PREFIX + BACK_SUFFIX + "/"
+#: psrao's families in the tables: each march, with one layer and with two (and
+#: three); the slice estimator with one and two
+FAMILIES = (LINEAR, HIER, LINEAR_BACK, HIER_BACK, LINEAR_PEEL, HIER_PEEL, SLICES, SLICES_BACK)
+#: psrao with two layers, in the checks of issue 11: both marches, both estimators
+TWO_LAYERS = (LINEAR_BACK, HIER_BACK, SLICES_BACK)
 
 
 def is_ours(method: str) -> bool:

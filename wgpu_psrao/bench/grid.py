@@ -23,6 +23,8 @@ MARCHES = ("linear", "hierarchical")
 #: the method label's prefix per march (runs.csv ``method``): ``psrao/packed32`` stays the
 #: thesis' linear march, ``psrao-h/packed32`` is the hierarchical one
 MARCH_PREFIX = {"linear": "psrao", "hierarchical": "psrao-h"}
+#: and the slice estimator (``--estimator slices``, the linear march): ``psrao-s/packed32``
+SLICES_PREFIX = "psrao-s"
 #: and with the back layer (``--layers 2``): ``psrao+back/packed32``, ``psrao-h+back/packed32``
 BACK_SUFFIX = "+back"
 #: and with the peel layer too (``--layers 3``): ``psrao+peel/packed32``, ``psrao-h+peel/...``
@@ -59,6 +61,11 @@ class Grid:
     # (--back-resolution half), both marches and their --adaptive twins, over these
     # storages (labels ``psrao+back/packed32-half``, ``psrao-h+back/packed32-half``)
     half_storages: tuple[str, ...] = ("packed32",)
+    # psrao's slice estimator (--estimator slices, linear march) with one and two
+    # layers over these storages (labels ``psrao-s/packed32``, ``psrao-s+back/float``);
+    # its two-layer runs also on the back layer's half grid (half_storages) and with
+    # the AO on half the grid (half_ao), as the ray estimator's
+    slice_storages: tuple[str, ...] = ()
     # the peers run again with the back layer (--layers 2) where they read it: vbao
     # takes its samples' thickness from it (label ``vbao+back``, vbao_pass.wgsl)
     layered_peers: tuple[str, ...] = ("vbao",)
@@ -134,6 +141,7 @@ FULL = Grid(
     blur_pairs=tuple((k, "quadratic") for k in (4, 8, 12, 16)),
     half_ao_methods=("psrao", "gtao", "vbao"),
     half_ao_samples=(1, 2, 4, 8, 16),
+    slice_storages=("packed32", "float"),
     frames=ROUND_FRAMES,
     rounds=ROUNDS,
 )
@@ -158,6 +166,7 @@ QUICK = Grid(
     blur_pairs=((8, "quadratic"),),
     half_ao_methods=("psrao", "gtao", "vbao"),
     half_ao_samples=(4,),
+    slice_storages=("packed32",),
     sweep_size=(80, 60),
     density_counts=(100, 1_000, 10_000, 100_000),
     density_size=(80, 60),
@@ -188,6 +197,7 @@ TINY = Grid(
     blur_pairs=((6, "quadratic"),),
     half_ao_methods=("psrao", "gtao"),
     half_ao_samples=(4,),
+    slice_storages=("packed32",),
     sweep_samples=4,
     sweep_steps=4,
     sweep_cap=8,
@@ -221,12 +231,14 @@ class Config:
     adaptive: bool = False  # psrao's --adaptive (part of the configuration, not the label)
     back_resolution: str = "full"  # psrao's back layer grid (--back-resolution)
     ao_resolution: str = "full"  # every method's AO grid (--ao-resolution)
+    estimator: str = "rays"  # psrao's --estimator (slices: the label's SLICES_PREFIX)
 
     @property
     def label(self) -> str:
         if self.method != "psrao":
             return self.method + (BACK_SUFFIX if self.layers >= 2 else "")
-        prefix = MARCH_PREFIX[self.march] + LAYER_SUFFIX[self.layers]
+        first = SLICES_PREFIX if self.estimator == "slices" else MARCH_PREFIX[self.march]
+        prefix = first + LAYER_SUFFIX[self.layers]
         half = HALF_SUFFIX if self.back_resolution == "half" else ""
         if self.storage == "packed":
             return f"{prefix}/packed{sum(self.bits)}{half}"
@@ -296,31 +308,35 @@ def configs(grid: Grid) -> list[Config]:
     peel layer too over ``grid.peel_storages``; the layered ones again with
     ``--adaptive`` over ``grid.adaptive_storages``, ``adaptive_samples`` and
     ``adaptive_steps`` or ``adaptive_caps`` (each after its twin: the same label);
-    and some again with the AO on half the grid (half_ao).
+    and some again with the AO on half the grid (half_ao); the slice estimator over
+    ``grid.slice_storages`` x ``grid.steps`` with one and two layers.
     """
     out = []
     for method in grid.methods:
         if method == "psrao":
             plans = []
             if "linear" in grid.marches:
-                plans.append(("linear", grid.storages, grid.steps, 1))
+                plans.append(("linear", grid.storages, grid.steps, 1, "rays"))
             if "hierarchical" in grid.marches:
-                plans.append(("hierarchical", grid.hierarchical_storages, grid.caps, 1))
+                plans.append(("hierarchical", grid.hierarchical_storages, grid.caps, 1, "rays"))
             if "linear" in grid.marches and grid.back_storages:
-                plans.append(("linear", grid.back_storages, grid.steps, 2))
+                plans.append(("linear", grid.back_storages, grid.steps, 2, "rays"))
             if "hierarchical" in grid.marches and grid.back_storages:
-                plans.append(("hierarchical", grid.back_storages, grid.caps, 2))
+                plans.append(("hierarchical", grid.back_storages, grid.caps, 2, "rays"))
             if "linear" in grid.marches and grid.peel_storages:
-                plans.append(("linear", grid.peel_storages, grid.steps, 3))
+                plans.append(("linear", grid.peel_storages, grid.steps, 3, "rays"))
             if "hierarchical" in grid.marches and grid.peel_storages:
-                plans.append(("hierarchical", grid.peel_storages, grid.caps, 3))
+                plans.append(("hierarchical", grid.peel_storages, grid.caps, 3, "rays"))
+            if "linear" in grid.marches and grid.slice_storages:
+                for layers in (1, 2):
+                    plans.append(("linear", grid.slice_storages, grid.steps, layers, "slices"))
         else:
             # exact G-buffer at the cheapest storage
             steps = grid.steps if uses_steps(method) else (grid.steps[0],)
-            plans = [("linear", ("triangle-id",), steps, 1)]
+            plans = [("linear", ("triangle-id",), steps, 1, "rays")]
             if method in grid.layered_peers:
-                plans.append(("linear", ("triangle-id",), steps, 2))
-        for march, storages, steps, layers in plans:
+                plans.append(("linear", ("triangle-id",), steps, 2, "rays"))
+        for march, storages, steps, layers, estimator in plans:
             adaptive_steps = grid.adaptive_caps if march == "hierarchical" else grid.adaptive_steps
             for key in storages:
                 storage, bits = storage_of(key)
@@ -334,10 +350,11 @@ def configs(grid: Grid) -> list[Config]:
                     for st in steps:
                         for res in grids:
                             cfg = Config(method, storage, bits, samples, st, march, layers)
-                            cfg = replace(cfg, back_resolution=res)
+                            cfg = replace(cfg, back_resolution=res, estimator=estimator)
                             twins = [cfg]
                             if (
-                                layers >= 2
+                                estimator == "rays"
+                                and layers >= 2
                                 and method == "psrao"
                                 and key in grid.adaptive_storages
                                 and samples in grid.adaptive_samples

@@ -18,6 +18,8 @@ from .fronts import (
     LINEAR_BACK,
     LINEAR_PEEL,
     RAY_TRACER,
+    SLICES,
+    SLICES_BACK,
     best_within,
     budget_for,
     cheapest,
@@ -131,6 +133,8 @@ MARCH_NAMES = {
     HIER_BACK: "hierarchical, 2 layers",
     LINEAR_PEEL: "linear, 3 layers",
     HIER_PEEL: "hierarchical, 3 layers",
+    SLICES: "slices",
+    SLICES_BACK: "slices, 2 layers",
 }
 
 

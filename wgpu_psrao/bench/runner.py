@@ -108,6 +108,7 @@ def settings_of(base, cfg: Config, width: int, height: int):
         samples=cfg.samples,
         steps=cfg.steps,
         march=cfg.march,
+        estimator=cfg.estimator,
         layers=cfg.layers,
         adaptive=cfg.adaptive,
         back_resolution=cfg.back_resolution,

@@ -53,6 +53,8 @@ class AoPass(ComputePass):
     ao_grid = True  # with --ao-resolution half: over the AO's half grid
 
     def shader_for(self, plan) -> str:
+        if plan.estimator == "slices":
+            return "ao_slice_pass.wgsl"
         return "ao_hiz_pass.wgsl" if plan.hiz else "ao_pass.wgsl"
 
     def bindings(self, plan):

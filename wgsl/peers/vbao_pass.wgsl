@@ -32,6 +32,7 @@
 // weight, as GTAO lerps its horizon. Samples are exact G-buffer points on the
 // stored triangle's plane (ps_ss_surface_point).
 //! include "lib_screen.wgsl"
+//! include "lib_bitmask.wgsl"
 //!if LAYERS
 //! include "lib_back.wgsl"
 
@@ -67,30 +68,6 @@ fn vb_layer_back(at: vec2i, front: vec3f, p: vec3f, back_t: vec3f) -> vec3f {
     return back_t;
 }
 //!endif
-
-const VB_SECTORS: u32 = 32u;
-
-// int_0^theta cos(x - gamma) |sin x| dx for theta = gamma + delta, |gamma|,
-// |delta| <= pi/2: XeGTAO's iarc times sign(theta) (the integrand's |sin x|),
-// from cg, sg = cos, sin gamma and c2d, s2d = cos, sin 2 delta:
-// cos(2 theta - gamma) = cos(gamma + 2 delta).
-fn vb_cdf(cg: f32, sg: f32, theta: f32, c2d: f32, s2d: f32) -> f32 {
-    return sign(theta) * (cg + 2.0 * theta * sg - (cg * c2d - sg * s2d)) * 0.25;
-}
-
-// The sectors (bits k) whose test point (k + u) / 32 lies in [lo, hi], both in
-// units of the hemisphere (0: gamma - pi/2, 1: gamma + pi/2).
-fn vb_sector_bits(lo: f32, hi: f32, u: f32) -> u32 {
-    let n = f32(VB_SECTORS);
-    let first = max(ceil(lo * n - u), 0.0);
-    let last = min(floor(hi * n - u), n - 1.0);
-    if (!(first <= last)) {
-        return 0u;
-    }
-    let a = u32(first);
-    let b = u32(last);
-    return (0xffffffffu >> (31u - b)) & (0xffffffffu << a);
-}
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
@@ -160,31 +137,9 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
                 occluded |= vb_sector_bits(lo, hi, u);
             }
         }
-        // cosine-weighted visibility of the unoccluded sectors; the sector
-        // boundaries delta_b = -pi/2 + b pi/32 step 2 delta by a fixed rotation
-        // (32 steps: a few ulp of drift, no sin/cos per sector)
-        let cg = cos(gamma);
-        let sg = sin(gamma);
-        let width = PS_PI / f32(VB_SECTORS);
-        let rc = cos(2.0 * width);
-        let rs = sin(2.0 * width);
-        var c2d = -1.0;  // 2 delta_0 = -pi
-        var s2d = 0.0;
-        var g0 = vb_cdf(cg, sg, lo_angle, c2d, s2d);
-        let g_lo = g0;
-        var slice = 0.0;
-        for (var b = 0u; b < VB_SECTORS; b++) {
-            let c_next = c2d * rc - s2d * rs;
-            s2d = s2d * rc + c2d * rs;
-            c2d = c_next;
-            let g1 = vb_cdf(cg, sg, lo_angle + f32(b + 1u) * width, c2d, s2d);
-            if ((occluded & (1u << b)) == 0u) {
-                slice += g1 - g0;
-            }
-            g0 = g1;
-        }
-        visibility += np_len * slice;
-        full += np_len * (g0 - g_lo);
+        let vis = vb_slice_visibility(occluded, gamma);
+        visibility += np_len * vis.x;
+        full += np_len * vis.y;
     }
     let a = select(1.0, visibility / full, full > 0.0);
     textureStore(out_ao, px.out, vec4f(clamp(a, 0.0, 1.0)));

@@ -21,7 +21,7 @@ from wgpu_psrao.settings import Settings
 pytestmark = gpu
 
 STORAGES = ["float", "triangle-id", "packed"]
-N_TESTS = 32  # analytic-scene comparisons in this module (Bonferroni)
+N_TESTS = 33  # analytic-scene comparisons in this module (Bonferroni)
 
 
 def check_case(case, storage, **kw):
@@ -90,6 +90,16 @@ def test_v_groove_slices(alpha):
 @pytest.mark.parametrize("storage", ["float", "packed"])
 def test_floor_beside_wall_slices(storage):
     assert_matches(S.floor_wall_case(), storage, estimator="slices", samples=32, steps=64)
+
+
+def test_floor_beside_wall_of_huge_triangles_slices():
+    # catches: clipping a chord to the radius by the roots of |a + s d|^2 = R^2, which
+    # cancels to noise where its triangle reaches 1e4 R away (the floor, the wall)
+    c = S.floor_wall_case()
+    floor = oracles.quad_grid_triangles((0, 0, -1e4), (0, 0, 2e4), (1e4, 0, 0), 1)
+    wall = S.wind([(0, 0, -3e4), (0, 0, 3e4), (0, 3e4, 0)], np.array([1.0, 0, 0]))
+    c.tris = np.concatenate([floor, wall[None]])
+    assert_matches(c, "float", estimator="slices", samples=32, steps=64)
 
 
 # The lattice directions (--directions lattice; the hierarchical march's above take it

@@ -411,6 +411,8 @@ def readme_section(report, summary: dict, checks: dict, grid_name: str, machine:
         back += " (the linear one also with the peel layer)"
     if any(r.get("adaptive") in (1, True) for r in rows):
         back += " (the layered ones also with `--adaptive`)"
+    if family(rows, SLICES) or family(rows, SLICES_BACK):
+        back += ", and the slice estimator (`--estimator slices`) with one and two layers"
     present = [m for m in PEER_NAMES if any(r["method"] == m for r in rows)]
     names = [
         "a BVH ray tracer on the GPU (RTAO)" if m == RAY_TRACER else PEER_NAMES[m] for m in present

@@ -48,8 +48,7 @@ fn ps_slice_2d(f: PsSliceAxes, x: vec3f) -> vec2f {
 
 // The sectors whose test direction meets segment a -> b (slice coordinates)
 // within distance r of the origin: the segment clipped to the hemisphere
-// (y >= 0, Liang-Barsky) and to the disk (the stable roots of
-// |a + s d|^2 = r^2), then the interval between its ends' angles (along a
+// (y >= 0, Liang-Barsky) and to the disk, then the interval between its ends' angles (along a
 // segment in the closed upper half-plane the angle is monotone). Positive-form
 // tests: a NaN end or an empty part marks nothing.
 fn ps_chord_bits(a: vec2f, b: vec2f, r: f32, u: f32) -> u32 {
@@ -63,32 +62,33 @@ fn ps_chord_bits(a: vec2f, b: vec2f, r: f32, u: f32) -> u32 {
     } else if (!(a.y >= 0.0)) {
         return 0u;
     }
+    // The disk from the closest approach of the line to the origin (Haines,
+    // Guenther, Akenine-Moller 2019, "Precision Improvements for Ray/Sphere
+    // Intersection", Ray Tracing Gems ch. 7): r^2 - |c|^2 keeps its precision
+    // where the chord is far longer than r (a floor's triangle and a small
+    // radius), where ad^2 - dd (|a|^2 - r^2) cancels to noise.
     let dd = dot(d, d);
-    let ad = dot(a, d);
-    let c = dot(a, a) - r * r;
+    var p0 = a;
+    var p1 = a;
     if (dd > 0.0) {
-        let disc = ad * ad - dd * c;
-        if (!(disc >= 0.0)) {
+        let sc = -dot(a, d) / dd;
+        let c = a + d * sc;
+        let h2 = r * r - dot(c, c);
+        if (!(h2 >= 0.0)) {
             return 0u;  // the line passes outside the disk
         }
-        let q = -(ad + select(-1.0, 1.0, ad >= 0.0) * sqrt(disc));
-        var r0 = q / dd;
-        var r1 = select(r0, c / q, q != 0.0);
-        if (r0 > r1) {
-            let tmp = r0;
-            r0 = r1;
-            r1 = tmp;
+        let hs = sqrt(h2 / dd);
+        s0 = max(s0, sc - hs);
+        s1 = min(s1, sc + hs);
+        if (!(s0 <= s1)) {
+            return 0u;
         }
-        s0 = max(s0, r0);
-        s1 = min(s1, r1);
-    } else if (!(c <= 0.0)) {
+        // the ends from c, where they are within r of it: no far point's rounding
+        p0 = c + d * (s0 - sc);
+        p1 = c + d * (s1 - sc);
+    } else if (!(dot(a, a) <= r * r)) {
         return 0u;  // a point outside the disk
     }
-    if (!(s0 <= s1)) {
-        return 0u;
-    }
-    let p0 = a + d * s0;
-    let p1 = a + d * s1;
     let h0 = 0.5 + atan2(p0.x, max(p0.y, 0.0)) / PS_PI;
     let h1 = 0.5 + atan2(p1.x, max(p1.y, 0.0)) / PS_PI;
     let lo = min(h0, h1);

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from wgpu_psrao.errors import DeviceError, InputError, PsraoError
-from wgpu_psrao.frame import VIEW_NEEDS, view_has_data
+from wgpu_psrao.frame import VIEW_NEEDS, slice_conflicts, view_has_data
 from wgpu_psrao.settings import Settings
 
 from .file_browser import FileBrowser
@@ -185,6 +185,7 @@ class GuiApp:
         """Validate panel changes with the settings description (as the CLI does)."""
         try:
             s = self.settings.replace(_source="gui", **changes)
+            s = self._slice_limits(s, changes)
             if not view_has_data(s):
                 # the view has nothing to show for these settings: back to the picture
                 s = s.replace(_source="gui", view="final")
@@ -193,6 +194,21 @@ class GuiApp:
             self._dirty = True
         except InputError as e:
             self.error(str(e))
+
+    def _slice_limits(self, s, changes: dict):
+        """The slice estimator runs with the linear march, falloff none, at most two
+        layers and no --adaptive (frame.slice_conflicts): choosing it switches those,
+        choosing one of them the other way switches it back to rays; a notice says so."""
+        if s.method != "psrao" or s.estimator != "slices":
+            return s
+        fix = slice_conflicts(s)
+        if not fix:
+            return s
+        if "estimator" not in changes:
+            fix = {"estimator": "rays"}
+        said = ", ".join(f"{k} {v}" for k, v in fix.items())
+        self.notice = f"estimator slices: switched to {said}"
+        return s.replace(_source="gui", **fix)
 
     def set_view(self, view: str) -> None:
         if view == "ao" and "ao" not in self.renderer_effects():

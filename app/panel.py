@@ -164,6 +164,7 @@ class Inspector:
                     "storage",
                     "store_pass",
                     "march",
+                    "estimator",
                     "adaptive",
                     "layers",
                     "back_pass",

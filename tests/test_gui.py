@@ -559,3 +559,21 @@ def test_a_view_asked_for_on_the_command_line_switches_to_its_settings(tmp_path)
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
     assert p.returncode == 0, p.stderr
     assert shot.exists()
+
+
+def test_choosing_the_slice_estimator_switches_what_it_cannot_run_with(gui):
+    gui.reset()
+    gui.app.apply({"march": "hierarchical", "layers": 3})
+    gui.app.apply({"estimator": "slices"})
+    s = gui.app.settings
+    assert (s.estimator, s.march, s.layers) == ("slices", "linear", 2)
+    assert "march linear" in gui.app.notice and "layers 2" in gui.app.notice
+    gui.app.messages.clear()
+    gui.draw()
+    assert "estimator" in gui.app.inspector.rects  # the combo, from its description
+    assert not gui.app.messages  # the frame ran: nothing left it cannot run with
+    # choosing the hierarchical march again switches the estimator back to rays
+    gui.app.apply({"march": "hierarchical"})
+    assert (gui.app.settings.estimator, gui.app.settings.march) == ("rays", "hierarchical")
+    assert "estimator rays" in gui.app.notice
+    gui.reset()

@@ -367,21 +367,28 @@ def make_plan(
     )
 
 
+def slice_conflicts(settings: Settings) -> dict:
+    """The settings the slice estimator (ao_slice_pass.wgsl) cannot run with, each with
+    the nearest value it can: its slices march the linear way, a sector is occluded
+    or not (no falloff weight), and it reads at most the back layer. The GUI switches
+    them; a render names the first (check_slices)."""
+    want = {"march": "linear", "falloff": "none", "adaptive": False}
+    out = {k: v for k, v in want.items() if getattr(settings, k) != v}
+    if settings.layers > 2:
+        out["layers"] = 2
+    return out
+
+
 def check_slices(settings: Settings) -> None:
-    """The slice estimator's limits (ao_slice_pass.wgsl): its slices march the linear
-    way, a sector is occluded or not (no falloff weight), and it reads at most the
-    back layer."""
-    flag = Settings.flag_of("estimator")
-    for key, ok, want in (
-        ("march", settings.march == "linear", "linear"),
-        ("falloff", settings.falloff == "none", "none"),
-        ("layers", settings.layers <= 2, "1 or 2"),
-        ("adaptive", not settings.adaptive, "off"),
-    ):
-        if not ok:
-            got = getattr(settings, key)
-            name = Settings.flag_of(key)
-            raise culprit(name, f"{flag} slices needs {name} {want} (got {got})")
+    """Exit 2 naming the first setting --estimator slices cannot run with."""
+    for key in slice_conflicts(settings):
+        want = {"layers": "1 or 2", "adaptive": "off"}.get(key, getattr(Settings(), key))
+        name = Settings.flag_of(key)
+        raise culprit(
+            name,
+            f"{Settings.flag_of('estimator')} slices needs {name} {want} "
+            f"(got {getattr(settings, key)})",
+        )
 
 
 # the auto back pass: compute from this many triangles per render pixel, with the

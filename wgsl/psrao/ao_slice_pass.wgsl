@@ -99,40 +99,27 @@ fn ps_chord_bits(a: vec2f, b: vec2f, r: f32, u: f32) -> u32 {
     return vb_sector_bits(lo, hi, u);
 }
 
+// Where edge a -> b (signed distances da, db from the slice plane, on either
+// side of it) crosses the plane.
+fn ps_edge_cut(xa: vec3f, da: f32, xb: vec3f, db: f32) -> vec3f {
+    return xa + (xb - xa) * (da / (da - db));
+}
+
 // The sectors of triangle x0 x1 x2 (relative to o): its chord with the slice
-// plane (the two edges whose ends lie on either side, a vertex on the plane
-// counted on the + side so that exactly two or no edges cross).
+// plane, between the two edges whose ends lie on either side (a vertex on the
+// plane counted on the + side, so that exactly two or no edges cross; the cut
+// of the edge that does not cross is never selected, whatever it computes).
 fn ps_triangle_bits(f: PsSliceAxes, x0: vec3f, x1: vec3f, x2: vec3f, r: f32, u: f32) -> u32 {
     let d = vec3f(dot(x0, f.m), dot(x1, f.m), dot(x2, f.m));
     let s = d >= vec3f(0.0);
     if (all(s) || !any(s)) {
         return 0u;
     }
-    // the vertex alone on its side, and the other two
-    var lone = x2;
-    var dl = d.z;
-    var xa = x0;
-    var da = d.x;
-    var xb = x1;
-    var db = d.y;
-    if (s.y == s.z) {
-        lone = x0;
-        dl = d.x;
-        xa = x1;
-        da = d.y;
-        xb = x2;
-        db = d.z;
-    } else if (s.x == s.z) {
-        lone = x1;
-        dl = d.y;
-        xa = x0;
-        da = d.x;
-        xb = x2;
-        db = d.z;
-    }
-    // dl and da (db) have opposite signs, so the denominators are never zero
-    let pa = lone + (xa - lone) * (dl / (dl - da));
-    let pb = lone + (xb - lone) * (dl / (dl - db));
+    let c01 = ps_edge_cut(x0, d.x, x1, d.y);
+    let c12 = ps_edge_cut(x1, d.y, x2, d.z);
+    let c20 = ps_edge_cut(x2, d.z, x0, d.x);
+    let pa = select(c12, c01, s.x != s.y);
+    let pb = select(c12, c20, s.z != s.x);
     return ps_chord_bits(ps_slice_2d(f, pa), ps_slice_2d(f, pb), r, u);
 }
 

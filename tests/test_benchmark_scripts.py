@@ -33,6 +33,10 @@ CASES = [
     ("upsample_floor.py", ["--rays", "many"], "--rays"),
     ("transfer.py", ["x.csv", "--rounds", "0"], "--rounds"),
     ("transfer.py", ["no_such_runs.csv"], "no_such_runs.csv"),
+    ("estimators.py", ["--from", "no_such_runs.csv"], "no_such_runs.csv"),
+    ("estimators.py", ["--out", "x", "--size", "9"], "--size"),
+    ("estimators.py", ["--out", "x", "--rounds", "0"], "--rounds"),
+    ("estimators.py", [], "--out"),
 ]
 
 
@@ -258,3 +262,22 @@ def test_front_gaps_drops_rows_holding_every_value(monkeypatch):
     assert dropped(rows, []) == rows
     with pytest.raises(PsraoError, match="no column"):
         dropped(rows, [{"no_such": "1"}])
+
+
+def test_estimators_reads_the_committed_run(monkeypatch, capsys):
+    """estimators.py --from on its committed run: every check of issue 11 for the rays,
+    the slices and both; both (one front over the two) is never above at more budgets
+    than the better of the two alone."""
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    import estimators
+
+    path = BENCHMARKS.parent / "docs" / "figures" / "estimators_runs.csv"
+    estimators.read(path)
+    lines = [x for x in capsys.readouterr().out.splitlines() if x.startswith("- ")]
+    assert len(lines) == len(estimators.CHECKS)
+    for line in lines:
+        words = line.split()
+        rays, slices, both = (
+            int(words[words.index(k) - 1]) for k in ("(rays)", "(slices)", "(both)")
+        )
+        assert both <= min(rays, slices), line

@@ -5,8 +5,16 @@
 // gamma - pi/2 .. gamma + pi/2 from the view vector v, in units where 0 is
 // gamma - pi/2 and 1 is gamma + pi/2; sector k covers [k, k + 1) / 32.
 //! include "lib_math.wgsl"
+//! include "lib_sampling.wgsl"
 
 const VB_SECTORS: u32 = 32u;
+
+// Slice sl's offset u of its sectors' test points ((k + u) / 32, vb_sector_bits)
+// from the pixel's hash h: uniform per pixel and slice, so each sector's test is
+// unbiased over the noise.
+fn vb_sector_offset(h: u32, sl: u32) -> f32 {
+    return ps_unit(ps_pcg(h ^ (sl * 0x2c1b3c6du + 0x297a2d39u)));
+}
 
 // int_0^theta cos(x - gamma) |sin x| dx for theta = gamma + delta, |gamma|,
 // |delta| <= pi/2: XeGTAO's iarc times sign(theta) (the integrand's |sin x|),

@@ -104,7 +104,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let low_neg = sin(gamma);
         let lo_angle = gamma - 0.5 * PS_PI;  // sector 0 starts here
         let jitter = ps_unit(ps_pcg(h + sl * 0x68bc21ebu));
-        let u = ps_unit(ps_pcg(h ^ (sl * 0x2c1b3c6du + 0x297a2d39u)));
+        let u = vb_sector_offset(h, sl);
         var occluded = 0u;
         for (var k = 0u; k < steps; k++) {
             let off = ps_ss_tap_offset(k, steps, jitter, radius_px, min_px);

@@ -181,7 +181,7 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
         let sg = sin(gamma);
         let axes = PsSliceAxes(cg * frame.e1 - sg * v, sg * frame.e1 + cg * v, cross(frame.e1, v));
         let jitter = ps_unit(ps_pcg(h + sl * 0x68bc21ebu));
-        let u = ps_unit(ps_pcg(h ^ (sl * 0x2c1b3c6du + 0x297a2d39u)));
+        let u = vb_sector_offset(h, sl);
         var occluded = 0u;
         for (var side = 0u; side < 2u; side++) {
             let sgn = select(-1.0, 1.0, side == 0u);

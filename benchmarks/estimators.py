@@ -27,11 +27,10 @@ from pathlib import Path
 
 from common import exits_on_error, parse_size, positive_int, scene_names
 
-from wgpu_psrao.bench import fronts, report
+from wgpu_psrao.bench import checks, fronts, report
 from wgpu_psrao.bench.grid import Grid
 from wgpu_psrao.errors import culprit
 
-TIME = "sum_pass_pooled_ms"
 RAYS = ("psrao+back/packed32", "psrao+back/packed32-half")
 SLICES = ("psrao-s+back/packed32", "psrao-s+back/packed32-half")
 #: issue 11's checks: (scene, peer, factor)
@@ -79,24 +78,11 @@ def best(rows: list[dict], budget: float) -> float | None:
     return r["mae"] if r else None
 
 
-def above(ours: list[dict], peer: list[dict], factor: float, budgets: list[float]) -> int:
-    """The budgets at which the peer has a frame and ours is worse than factor x its best
-    (or has none): fronts.front_check's rule, at budgets given from outside."""
-    n = 0
-    for t in budgets:
-        p = best(peer, t)
-        if p is not None:
-            o = best(ours, t)
-            n += o is None or o > factor * p
-    return n
-
-
 def read(path: Path) -> None:
     rows = report.read_csv(path)
     res = fronts.largest_resolution(rows)
+    # pooled() moves sum_pass_ms, what the fronts read, to the pooled first passes
     rows = fronts.pooled([r for r in rows if (r["width"], r["height"]) == res])
-    for r in rows:
-        r["sum_pass_ms"] = r[TIME]  # best_within reads the pooled sum
     print(f"{path}, {res[0]}x{res[1]}, psrao two layers, packed32, the linear march:")
     for scene, peer, factor in CHECKS:
         sel = [r for r in rows if r["scene"] == scene]
@@ -105,9 +91,13 @@ def read(path: Path) -> None:
         theirs = [r for r in sel if r["method"] == peer]
         if not (rays and slices and theirs):
             continue
-        budgets = sorted({r[TIME] for r in rays + slices + theirs})
+        # the same budgets for the three: every time at which any of them has a run
+        budgets = sorted({r["sum_pass_ms"] for r in rays + slices + theirs})
         n = sum(best(theirs, t) is not None for t in budgets)
-        counts = [above(x, theirs, factor, budgets) for x in (rays, slices, rays + slices)]
+        counts = [
+            len(checks.front_check(x, theirs, factor, budgets)["above"])
+            for x in (rays, slices, rays + slices)
+        ]
         print(
             f"- {scene}: <= {factor:g} x {peer}: above at {counts[0]} (rays) / {counts[1]} "
             f"(slices) / {counts[2]} (both) of {n} budgets"

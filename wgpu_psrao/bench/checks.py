@@ -34,11 +34,16 @@ from .grid import BACK_SUFFIX, HALF_SUFFIX
 EVERY_BUDGET = "at or below at every budget"
 
 
-def front_check(ours: list[dict], peer: list[dict], factor: float = 1.0) -> dict:
-    """At every time budget t at which either side has a run: the best MAE of ``ours``
+def front_check(
+    ours: list[dict], peer: list[dict], factor: float = 1.0, budgets: list[float] | None = None
+) -> dict:
+    """At every time budget t at which either side has a run (or at ``budgets``, to
+    compare several of ours against one peer at the same ones): the best MAE of ``ours``
     within t against ``factor`` x the best of ``peer`` within t. Where the peer has a run
     within t and ours has none, ours is not at or below."""
-    budgets = sorted({r["sum_pass_ms"] for r in ours + peer})
+    if budgets is None:
+        budgets = {r["sum_pass_ms"] for r in ours + peer}
+    budgets = sorted(budgets)
     above = []
     for t in budgets:
         o, p = best_within(ours, t), best_within(peer, t)

@@ -381,14 +381,14 @@ def slice_conflicts(settings: Settings) -> dict:
 
 def check_slices(settings: Settings) -> None:
     """Exit 2 naming the first setting --estimator slices cannot run with."""
-    for key in slice_conflicts(settings):
-        want = {"layers": "1 or 2", "adaptive": "off"}.get(key, getattr(Settings(), key))
-        name = Settings.flag_of(key)
-        raise culprit(
-            name,
-            f"{Settings.flag_of('estimator')} slices needs {name} {want} "
-            f"(got {getattr(settings, key)})",
-        )
+    conflicts = slice_conflicts(settings)
+    if not conflicts:
+        return
+    key = next(iter(conflicts))
+    want = {"layers": "1 or 2", "adaptive": "off"}.get(key, getattr(Settings(), key))
+    name = Settings.flag_of(key)
+    got = getattr(settings, key)
+    raise culprit(name, f"{Settings.flag_of('estimator')} slices needs {name} {want} (got {got})")
 
 
 # the auto back pass: compute from this many triangles per render pixel, with the

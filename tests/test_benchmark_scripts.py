@@ -3,6 +3,7 @@ any table or render (the standard every command line here keeps)."""
 
 from __future__ import annotations
 
+import csv
 import subprocess
 import sys
 from pathlib import Path
@@ -37,6 +38,8 @@ CASES = [
     ("estimators.py", ["--out", "x", "--size", "9"], "--size"),
     ("estimators.py", ["--out", "x", "--rounds", "0"], "--rounds"),
     ("estimators.py", [], "--out"),
+    ("estimators.py", ["--out", "x", "--storages", "packed32,packed12"], "--storages"),
+    ("estimators.py", ["--out", "x", "--storages", ""], "--storages"),
 ]
 
 
@@ -281,3 +284,45 @@ def test_estimators_reads_the_committed_run(monkeypatch, capsys):
             int(words[words.index(k) - 1]) for k in ("(rays)", "(slices)", "(both)")
         )
         assert both <= min(rays, slices), line
+
+
+def test_estimators_splits_the_checks_by_storage(monkeypatch, capsys, tmp_path):
+    """With two storages, the checks for each alone and for all: a second storage whose
+    runs are the first's, 1 s slower each, is dominated everywhere, so 'all' counts what
+    the first alone counts and the second alone is never better."""
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    import estimators
+
+    path = BENCHMARKS.parent / "docs" / "figures" / "estimators_runs.csv"
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    slow = []
+    for r in rows:
+        if r["method"].startswith(("psrao+back/packed32", "psrao-s+back/packed32")):
+            s = dict(r, method=r["method"].replace("packed32", "triangle-id"))
+            s["storage"] = "triangle-id"
+            for k in (
+                "triangle_ms",
+                "sum_pass_ms",
+                "sum_pass_min_ms",
+                "sum_pass_max_ms",
+                "sum_pass_pooled_ms",
+            ):
+                s[k] = str(float(r[k]) + 1000.0)
+            slow.append(s)
+    assert slow
+    out = tmp_path / "runs.csv"
+    with open(out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows + slow)
+    estimators.read(out)
+    text = capsys.readouterr().out
+    assert "packed32 and triangle-id" in text.splitlines()[0]
+    table = [x for x in text.splitlines() if x.startswith("| ") and " x " in x]
+    assert len(table) == len(estimators.CHECKS)
+    for line in table:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        first, second, both = ([int(v) for v in c.split(" / ")] for c in cells[2:5])
+        assert both == first, line
+        assert all(b >= a for a, b in zip(first, second, strict=True)), line

@@ -40,6 +40,8 @@ CASES = [
     ("estimators.py", [], "--out"),
     ("estimators.py", ["--out", "x", "--storages", "packed32,packed12"], "--storages"),
     ("estimators.py", ["--out", "x", "--storages", ""], "--storages"),
+    ("slice_skip.py", ["--size", "0x48"], "--size"),
+    ("slice_skip.py", ["--levels", "two"], "--levels"),
 ]
 
 

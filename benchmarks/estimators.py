@@ -101,6 +101,14 @@ def above_counts(fams, theirs, factor, budgets, storage: str | None = None) -> l
     ]
 
 
+def two_layers(ours: list[dict], scene: str) -> tuple[list[dict], list[dict]]:
+    """The rows of ``scene`` of psrao's two layers with the rays, and with the slices."""
+    sel = [r for r in ours if r["scene"] == scene]
+    return [r for r in sel if r["method"].startswith(RAYS)], [
+        r for r in sel if r["method"].startswith(SLICES)
+    ]
+
+
 def read(path: Path) -> None:
     rows = report.read_csv(path)
     res = fronts.largest_resolution(rows)
@@ -113,9 +121,7 @@ def read(path: Path) -> None:
     )
     by_storage = []
     for scene, peer, factor in CHECKS:
-        sel = [r for r in ours if r["scene"] == scene]
-        rays = [r for r in sel if r["method"].startswith(RAYS)]
-        slices = [r for r in sel if r["method"].startswith(SLICES)]
+        rays, slices = two_layers(ours, scene)
         theirs = [r for r in rows if r["scene"] == scene and r["method"] == peer]
         if not (rays and slices and theirs):
             continue
@@ -149,8 +155,7 @@ def read(path: Path) -> None:
     for scene in dict.fromkeys(r["scene"] for r in rows):
         sel = [r for r in rows if r["scene"] == scene]
         fams = [
-            [r for r in ours if r["scene"] == scene and r["method"].startswith(RAYS)],
-            [r for r in ours if r["scene"] == scene and r["method"].startswith(SLICES)],
+            *two_layers(ours, scene),
             *([r for r in sel if r["method"] == m] for m in ("gtao", "vbao", "vbao+back")),
         ]
         for t in BUDGETS:
